@@ -1,0 +1,69 @@
+# Parse-time setup: validate config.yaml and read the manifest. Both raise a clear
+# TvcaeroError before any job starts; only cheap modules are imported here.
+try:
+    from tvcaero.config import load_settings
+    from tvcaero.manifest import read_manifest
+except ModuleNotFoundError as missing:
+    raise WorkflowError(
+        "the tvcaero package is not installed in this Python; run 'pip install -e .' in the "
+        f"repository first ({missing})"
+    )
+
+SETTINGS = load_settings(config)
+CASES = {case.id: case for case in read_manifest(SETTINGS.manifest)}
+CASE_IDS = sorted(CASES)
+
+
+wildcard_constraints:
+    case="[^/]+",
+
+
+def export_of(wildcards):
+    return str(CASES[wildcards.case].path)
+
+
+def file_of(wildcards):
+    return CASES[wildcards.case].file
+
+
+def state_of(wildcards):
+    """Freestream of one case: its manifest row, with the config's defaults filled in."""
+    case, freestream = CASES[wildcards.case], SETTINGS.freestream
+    return {
+        "alpha_deg": case.alpha_deg,
+        "mach": case.mach,
+        "pressure": case.pressure if case.pressure is not None else freestream.pressure,
+        "temperature": (
+            case.temperature if case.temperature is not None else freestream.temperature
+        ),
+        "gamma": freestream.gamma,
+        "gas_constant": freestream.gas_constant,
+    }
+
+
+# Figures 5-8 (tvcaero.figures.FIGURES), each as PNG and PDF; the PNGs go into the report.
+FIGURE_CAPTIONS = {
+    "fig5_lift_vs_mach": "../report/fig5.rst",
+    "fig6_moment_vs_mach": "../report/fig6.rst",
+    "fig7_drag_vs_alpha": "../report/fig7.rst",
+    "fig8_lift_moment_surfaces": "../report/fig8.rst",
+}
+FIGURE_FILES = [f"{name}.{ext}" for name in FIGURE_CAPTIONS for ext in ("png", "pdf")]
+
+
+def published_figure(file):
+    name, ext = file.rsplit(".", 1)
+    path = f"fits/figures/{file}"
+    if ext != "png":
+        return path
+    return report(path, caption=FIGURE_CAPTIONS[name], category="Figures")
+
+
+def publish(sources, targets, log_file):
+    """Copy each build product onto its published path, atomically."""
+    from tvcaero.files import copy_atomic
+
+    with open(log_file, "w") as log_stream:
+        for source, target in zip(sources, targets, strict=True):
+            copy_atomic(source, target)
+            print(f"{source} -> {target}", file=log_stream)

@@ -1,0 +1,32 @@
+rule fit:
+    """Fit Eqs 3, 4 and 6 to every case; write the coefficients file and the tables."""
+    input:
+        records=expand("build/cases/{case}.json", case=CASE_IDS),
+    output:
+        coefficients="build/fits/coefficients.json",
+        cases="build/fits/cases.csv",
+        table_csv="build/fits/regression_table.csv",
+        table_md="build/fits/regression_table.md",
+        table_tex="build/fits/regression_table.tex",
+    log:
+        "build/logs/fit.log",
+    params:
+        reference=SETTINGS.reduction_params()["reference"],
+        reference_text=SETTINGS.reference_text,
+        half_domain=SETTINGS.half_domain,
+    script:
+        "../scripts/fit.py"
+
+
+rule figures:
+    """Figures 5-8 from the fitted models and the CFD cases."""
+    input:
+        coefficients=rules.fit.output.coefficients,
+        cases=rules.fit.output.cases,
+        style="workflow/tvcaero.mplstyle",
+    output:
+        expand("build/figures/{file}", file=FIGURE_FILES),
+    log:
+        "build/logs/figures.log",
+    script:
+        "../scripts/figures.py"

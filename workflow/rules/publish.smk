@@ -1,0 +1,25 @@
+rule publish:
+    """Copy the products into fits/ once every step has succeeded (a failed run never gets
+    here, so fits/ keeps the last good results)."""
+    input:
+        rules.fit.output,
+        rules.figures.output,
+    output:
+        report(
+            "fits/coefficients.json",
+            caption="../report/coefficients.rst",
+            category="Coefficients",
+        ),
+        report("fits/cases.csv", caption="../report/cases.rst", category="Coefficients"),
+        report(
+            "fits/regression_table.csv",
+            caption="../report/regression_table.rst",
+            category="Regression table",
+        ),
+        "fits/regression_table.md",
+        "fits/regression_table.tex",
+        [published_figure(file) for file in FIGURE_FILES],
+    log:
+        "build/logs/publish.log",
+    run:
+        publish(input, output, log[0])

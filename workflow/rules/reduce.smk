@@ -1,0 +1,15 @@
+rule reduce_case:
+    """Loads and coefficients of one case from its Fluent export."""
+    input:
+        export=export_of,
+    output:
+        record="build/cases/{case}.json",
+    log:
+        "build/logs/reduce_case/{case}.log",
+    params:
+        case="{case}",
+        file=file_of,
+        state=state_of,
+        reduction=SETTINGS.reduction_params(),
+    script:
+        "../scripts/reduce_case.py"

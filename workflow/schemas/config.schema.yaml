@@ -1,0 +1,87 @@
+$schema: "https://json-schema.org/draft/2020-12/schema"
+title: tvcaero pipeline configuration (config.yaml)
+description: >-
+  Every key of config.yaml. Dimensional values are strings with units, read with pint
+  ("0.5 ft^2", "101325 Pa"); unknown keys are errors.
+type: object
+additionalProperties: false
+required: [exports, reference]
+$defs:
+  unit_vector:
+    type: array
+    items: {type: number}
+    minItems: 3
+    maxItems: 3
+  quantity:
+    type: string
+    description: A number followed by a unit, e.g. "0.5 ft" or "101325 Pa".
+    pattern: "^\\s*[-+]?(\\d+\\.?\\d*|\\.\\d+)([eE][-+]?\\d+)?\\s*\\S.*$"
+properties:
+  exports:
+    type: object
+    description: Where the Fluent exports are and how they relate to the rocket.
+    additionalProperties: false
+    required: [manifest, half_domain, frame]
+    properties:
+      manifest:
+        type: string
+        description: Path of cases.csv (columns file, alpha_deg, mach, optional pressure_pa, temperature_k), relative to the working directory.
+      half_domain:
+        type: boolean
+        description: >-
+          True if the CFD model was cut at the symmetry plane. In-plane forces and the
+          pitching moment are doubled; the out-of-plane force and the roll and yaw moments
+          cancel on the full rocket and are dropped.
+      frame:
+        type: object
+        description: Unit vectors in the export's coordinates.
+        additionalProperties: false
+        required: [freestream_at_zero_alpha, lift_at_zero_alpha]
+        properties:
+          freestream_at_zero_alpha:
+            $ref: "#/$defs/unit_vector"
+            description: Flow direction at alpha = 0 (the nose points against it).
+          lift_at_zero_alpha:
+            $ref: "#/$defs/unit_vector"
+            description: Lift direction at alpha = 0; positive alpha tilts the flow toward it.
+  freestream:
+    type: object
+    description: Freestream state of every case unless its manifest row overrides it. Defaults are sea level (the paper).
+    additionalProperties: false
+    default: {}
+    properties:
+      pressure:
+        $ref: "#/$defs/quantity"
+        description: Static pressure p [pressure].
+        default: 101325 Pa
+      temperature:
+        $ref: "#/$defs/quantity"
+        description: Static temperature T [temperature].
+        default: 288.15 K
+      gamma:
+        type: number
+        exclusiveMinimum: 1
+        description: Ratio of specific heats [-].
+        default: 1.4
+      gas_constant:
+        $ref: "#/$defs/quantity"
+        description: Specific gas constant R [J/(kg*K)].
+        default: 287.05 J/(kg*K)
+  reference:
+    type: object
+    description: Reference quantities of every coefficient.
+    additionalProperties: false
+    required: [area, length, moment_center]
+    properties:
+      area:
+        $ref: "#/$defs/quantity"
+        description: S_ref [area], the paper's combined planform area of two fins.
+      length:
+        $ref: "#/$defs/quantity"
+        description: d [length], the reference body diameter.
+      moment_center:
+        type: array
+        description: The point C_M is taken about (the CG with a full motor), in the export's coordinates [length].
+        items: {$ref: "#/$defs/quantity"}
+        minItems: 3
+        maxItems: 3

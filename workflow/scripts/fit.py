@@ -1,0 +1,6 @@
+"""Snakemake script of rule fit: case records -> coefficients, case table, regression tables."""
+
+from tvcaero.steps import fit_step, run_logged
+
+sm = snakemake  # noqa: F821  (injected by Snakemake)
+run_logged(sm.log[0], fit_step, list(sm.input.records), **dict(sm.output.items()), **sm.params)

@@ -1,0 +1,6 @@
+"""Snakemake script of rule reduce_case: one export -> build/cases/{case}.json."""
+
+from tvcaero.steps import reduce_case_step, run_logged
+
+sm = snakemake  # noqa: F821  (injected by Snakemake)
+run_logged(sm.log[0], reduce_case_step, sm.input.export, sm.output.record, **sm.params)

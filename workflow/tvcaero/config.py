@@ -1,0 +1,148 @@
+"""The pipeline's settings: ``config.yaml`` checked against its schema, then converted to SI.
+
+The schema (``workflow/schemas/config.schema.yaml``) rejects unknown keys and wrong types;
+this module reads every dimensional value with pint (:mod:`tvcaero.units`) and checks what a
+schema cannot: that the frame vectors are orthogonal unit vectors. Everything downstream gets
+plain SI floats, so the Snakemake rules can pass them through ``params:``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .errors import ConfigError
+from .units import to_si
+
+SCHEMA_DIR = Path(__file__).resolve().parent.parent / "schemas"
+CONFIG_SCHEMA = SCHEMA_DIR / "config.schema.yaml"
+_UNIT_TOLERANCE = 1e-6
+
+
+@dataclass(frozen=True)
+class Frame:
+    """Unit vectors of the export's coordinates: the flow direction and the lift direction at
+    α = 0. Positive α tilts the flow toward `lift`."""
+
+    freestream: tuple[float, float, float]
+    lift: tuple[float, float, float]
+
+    @property
+    def pitch_axis(self) -> np.ndarray:
+        """freestream × lift: the axis about which a positive moment restores toward α = 0."""
+        return np.cross(self.freestream, self.lift)
+
+
+@dataclass(frozen=True)
+class Freestream:
+    """Default freestream state of every case [Pa, K, -, J/(kg·K)]."""
+
+    pressure: float
+    temperature: float
+    gamma: float
+    gas_constant: float
+
+
+@dataclass(frozen=True)
+class Reference:
+    """Reference area S_ref [m²], length d [m] and moment centre [m, export coordinates]."""
+
+    area: float
+    length: float
+    moment_center: tuple[float, float, float]
+
+
+@dataclass(frozen=True)
+class Settings:
+    """Everything the pipeline reads from ``config.yaml``, in SI units."""
+
+    manifest: str
+    half_domain: bool
+    frame: Frame
+    freestream: Freestream
+    reference: Reference
+    reference_text: dict[str, Any]
+
+    def reduction_params(self) -> dict[str, Any]:
+        """The values the per-case reduction needs, as plain data for Snakemake ``params:``."""
+        return {
+            "half_domain": self.half_domain,
+            "frame": asdict(self.frame),
+            "reference": asdict(self.reference),
+        }
+
+
+def validate_config(config: dict[str, Any]) -> None:
+    """Check `config` against the schema (filling its defaults), raising :class:`ConfigError`
+    that lists every problem with its key path."""
+    import jsonschema
+    import yaml
+
+    schema = yaml.safe_load(CONFIG_SCHEMA.read_text())
+    validator = jsonschema.Draft202012Validator(schema)
+    problems = sorted(validator.iter_errors(config), key=lambda e: list(map(str, e.path)))
+    if problems:
+        lines = [f"  - {'.'.join(map(str, e.path)) or '(top level)'}: {e.message}" for e in problems]
+        raise ConfigError(
+            "config.yaml does not match workflow/schemas/config.schema.yaml:\n" + "\n".join(lines)
+        )
+
+
+def load_settings(config: dict[str, Any]) -> Settings:
+    """Validate `config` (the parsed ``config.yaml``) and convert it to :class:`Settings`."""
+    validate_config(config)
+    exports, freestream, reference = config["exports"], config["freestream"], config["reference"]
+    frame = _frame(exports["frame"])
+    center = reference["moment_center"]
+    return Settings(
+        manifest=exports["manifest"],
+        half_domain=exports["half_domain"],
+        frame=frame,
+        freestream=Freestream(
+            pressure=_positive(freestream["pressure"], "pressure", "freestream.pressure"),
+            temperature=_positive(freestream["temperature"], "temperature", "freestream.temperature"),
+            gamma=float(freestream["gamma"]),
+            gas_constant=_positive(
+                freestream["gas_constant"], "specific_gas_constant", "freestream.gas_constant"
+            ),
+        ),
+        reference=Reference(
+            area=_positive(reference["area"], "area", "reference.area"),
+            length=_positive(reference["length"], "length", "reference.length"),
+            moment_center=tuple(  # type: ignore[arg-type]
+                to_si(c, "length", f"reference.moment_center[{i}]") for i, c in enumerate(center)
+            ),
+        ),
+        reference_text={
+            "area": reference["area"],
+            "length": reference["length"],
+            "moment_center": list(center),
+        },
+    )
+
+
+def _positive(text: object, kind: str, where: str) -> float:
+    value = to_si(text, kind, where)
+    if not value > 0:
+        raise ConfigError(f"{where}: {text!r} must be positive")
+    return value
+
+
+def _frame(frame: dict[str, list[float]]) -> Frame:
+    freestream = np.asarray(frame["freestream_at_zero_alpha"], dtype=float)
+    lift = np.asarray(frame["lift_at_zero_alpha"], dtype=float)
+    for name, vector in (("freestream_at_zero_alpha", freestream), ("lift_at_zero_alpha", lift)):
+        if abs(np.linalg.norm(vector) - 1) > _UNIT_TOLERANCE:
+            raise ConfigError(
+                f"exports.frame.{name}: {vector.tolist()} is not a unit vector "
+                f"(its length is {np.linalg.norm(vector):.6g}); give a unit vector"
+            )
+    if abs(freestream @ lift) > _UNIT_TOLERANCE:
+        raise ConfigError(
+            "exports.frame: freestream_at_zero_alpha and lift_at_zero_alpha must be orthogonal "
+            f"(their dot product is {freestream @ lift:.6g})"
+        )
+    return Frame(tuple(freestream.tolist()), tuple(lift.tolist()))  # type: ignore[arg-type]

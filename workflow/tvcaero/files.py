@@ -1,0 +1,45 @@
+"""File helpers shared by the pipeline steps: atomic writes, checksums, stable JSON."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import tempfile
+from pathlib import Path
+from typing import Any
+
+
+def write_atomic(path: str | Path, data: str | bytes) -> None:
+    """Write `data` to `path` through a temporary file in the same folder, so that a reader (or
+    a failed run) never sees a half-written file."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    raw = data.encode("utf-8") if isinstance(data, str) else data
+    handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.")
+    try:
+        with os.fdopen(handle, "wb") as stream:
+            stream.write(raw)
+        os.replace(temporary, path)
+    except BaseException:
+        Path(temporary).unlink(missing_ok=True)
+        raise
+
+
+def sha256(path: str | Path) -> str:
+    """Hex SHA-256 of the file at `path`."""
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+
+
+def dumps_json(document: Any) -> str:
+    """JSON text with the document's own key order, two-space indent and a final newline.
+
+    Floats are written by Python's shortest round-trip repr, so the text is the same on every
+    run with the same values.
+    """
+    return json.dumps(document, indent=2, ensure_ascii=False, allow_nan=False) + "\n"
+
+
+def copy_atomic(source: str | Path, target: str | Path) -> None:
+    """Copy `source` onto `target` through a temporary file (see :func:`write_atomic`)."""
+    write_atomic(target, Path(source).read_bytes())

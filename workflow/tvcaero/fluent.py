@@ -1,0 +1,202 @@
+"""Read the force and moment tables Ansys Fluent prints (Reports > Forces, ``/report/forces``).
+
+The text may come from a report file written by Fluent, from a transcript, or from console
+output pasted into a file: any number of tables, other text between them (GUI journal lines,
+``>`` prompt echoes, centre-of-pressure and surface-integral tables, notes), and LF, CRLF or
+mixed line endings. Two table shapes are read (shared/fluent-samples/FORMATS.md, section 1):
+
+* the scalar form, ``Forces - Direction Vector (x y z)`` and
+  ``Moments - Moment Center (x y z) Moment Axis (x y z)``, one number per cell;
+* the global vector form, ``Forces`` and ``Moments - Moment Center (x y z)``, one ``(x y z)``
+  triple per cell. Cells overflow their fixed width, so rows are tokenised on the
+  parentheses, never sliced by column.
+
+Only the Total column of the Net row is kept, converted to SI with the table's unit label
+(``Forces (n)``, ``Moments (n-m)``, ``Forces [N]``, …). The Coefficients columns are never used:
+Fluent computes them with its own reference values, often its defaults (area 1 m², density
+1.225 kg/m³, velocity 1 m/s). This module only reads text; it does no physics.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Literal
+
+from .errors import FluentParseError
+from .units import fluent_label_units
+
+Vector = tuple[float, float, float]
+
+_NUMBER = r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?"
+_NUMBER_RE = re.compile(rf"^{_NUMBER}$")
+_TRIPLE = r"\(([^()]*)\)"
+_TITLES = (
+    ("force", "vector", re.compile(r"^Forces$")),
+    ("force", "scalar", re.compile(rf"^Forces - Direction Vector {_TRIPLE}$")),
+    ("moment", "vector", re.compile(rf"^Moments - Moment Center {_TRIPLE}$")),
+    ("moment", "scalar", re.compile(rf"^Moments - Moment Center {_TRIPLE} Moment Axis {_TRIPLE}$")),
+)
+_UNIT_HEADER = re.compile(r"^\s+(Forces|Moments)\s*[(\[]([^()\[\]]*)[)\]]\s+Coefficients$")
+_COLUMN_HEADER = re.compile(r"^Zone\s+Pressure\s+Viscous\s+Total\s+Pressure\s+Viscous\s+Total$")
+_RULE = re.compile(r"^-{25}(?: -+)+$")
+_CELLS_PER_ROW = 6
+_TOTAL_COLUMN = 2  # Pressure, Viscous, Total (dimensional), then the three coefficients
+
+
+@dataclass(frozen=True)
+class Block:
+    """One force or moment table: the Total of its Net row, in SI units.
+
+    `total` has one component for a scalar table (the force along `direction`, or the moment
+    about `axis`) and three for a vector table. `center` is the moment centre in m; `line`
+    is the 1-based line of the table's title in `path`.
+    """
+
+    kind: Literal["force", "moment"]
+    form: Literal["scalar", "vector"]
+    total: tuple[float, ...]
+    direction: Vector | None
+    center: Vector | None
+    unit_label: str
+    path: str
+    line: int
+
+    @property
+    def where(self) -> str:
+        return f"{self.path}, line {self.line}"
+
+
+def read_blocks(path: str | Path) -> list[Block]:
+    """Every force and moment table in the file at `path`, in file order."""
+    data = Path(path).read_bytes()
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError:
+        text = data.decode("latin-1")  # Windows zone names; every byte decodes
+    return parse_blocks(text, str(path))
+
+
+def parse_blocks(text: str, path: str = "<text>") -> list[Block]:
+    """Every force and moment table in `text`; `path` names the source in errors."""
+    lines = [line.rstrip() for line in re.split(r"\r\n|\r|\n", text)]
+    blocks = []
+    index = 0
+    while index < len(lines):
+        title = _match_title(lines[index])
+        if title is None:
+            index += 1
+            continue
+        block, index = _parse_table(lines, index, title, path)
+        blocks.append(block)
+    return blocks
+
+
+def _match_title(line: str) -> tuple[str, str, re.Match[str]] | None:
+    for kind, form, pattern in _TITLES:
+        match = pattern.match(line)
+        if match:
+            return kind, form, match
+    return None
+
+
+def _parse_table(
+    lines: list[str], start: int, title: tuple[str, str, re.Match[str]], path: str
+) -> tuple[Block, int]:
+    """Parse the table whose title is at `start`; return it and the index after its Net row."""
+    kind, form, match = title
+
+    def fail(message: str, index: int) -> FluentParseError:
+        return FluentParseError(message, path, index + 1)
+
+    header_index = start + 1
+    header = _UNIT_HEADER.match(lines[header_index]) if header_index < len(lines) else None
+    expected_word = "Forces" if kind == "force" else "Moments"
+    if header is None or header.group(1) != expected_word:
+        raise fail(
+            f"the table titled {lines[start]!r} has no '{expected_word} (unit) … Coefficients' "
+            "header on the next line; the table is cut or altered. Write the report again "
+            "from Fluent (Reports > Forces > Write).",
+            min(header_index, len(lines) - 1),
+        )
+    unit_label = header.group(2).strip()
+    try:
+        force_scale, length_scale = fluent_label_units(unit_label)
+    except ValueError as e:
+        raise fail(f"cannot read the unit label of this table: {e}", header_index) from e
+    if (kind == "moment") != (unit_label.count("-") == 1):
+        raise fail(
+            f"unit label {unit_label!r} does not fit a {kind} table "
+            f"(expected {'force-length, like n-m' if kind == 'moment' else 'a force, like n'})",
+            header_index,
+        )
+    columns_index = start + 2
+    if columns_index >= len(lines) or not _COLUMN_HEADER.match(lines[columns_index]):
+        raise fail(
+            "expected the column header 'Zone  Pressure  Viscous  Total  Pressure  Viscous  "
+            "Total'; the table is cut or altered",
+            min(columns_index, len(lines) - 1),
+        )
+    index = columns_index + 1
+    while index < len(lines) and not _RULE.match(lines[index]):
+        if not lines[index].strip() or _match_title(lines[index]):
+            raise fail(
+                "the table ends before its '-----' rule and 'Net' row: the table is truncated",
+                index,
+            )
+        _parse_row(lines[index], form, lambda m, i=index: fail(m, i))
+        index += 1
+    if index >= len(lines):
+        raise fail("the file ends before the table's '-----' rule and 'Net' row: truncated", index - 1)
+    net_index = index + 1
+    if net_index >= len(lines) or not lines[net_index].startswith("Net "):
+        raise fail("the table has no 'Net' row after its '-----' rule", min(net_index, len(lines) - 1))
+    _, cells = _parse_row(lines[net_index], form, lambda m: fail(m, net_index))
+    scale = force_scale * (length_scale if kind == "moment" else 1.0)
+    total = tuple(value * scale for value in cells[_TOTAL_COLUMN])
+    groups = match.groups()
+    title_vector = lambda text: _parse_triple(text, lambda m: fail(m, start))  # noqa: E731
+    if kind == "force":
+        direction = title_vector(groups[0]) if form == "scalar" else None
+        center = None
+    else:
+        center = tuple(c * length_scale for c in title_vector(groups[0]))
+        direction = title_vector(groups[1]) if form == "scalar" else None
+    block = Block(kind, form, total, direction, center, unit_label, path, start + 1)
+    return block, net_index + 1
+
+
+def _parse_row(line: str, form: str, fail) -> tuple[str, list[tuple[float, ...]]]:
+    """Split a zone or Net row into its name and six cells (numbers or triples)."""
+    name, _, rest = line.partition(" ")
+    if form == "scalar":
+        cells = [(_parse_number(token, fail),) for token in rest.split()]
+    else:
+        if re.sub(_TRIPLE, " ", rest).strip():
+            raise fail(f"row {name!r} has text outside its '(x y z)' cells")
+        cells = [_parse_triple(inner, fail) for inner in re.findall(_TRIPLE, rest)]
+    if len(cells) != _CELLS_PER_ROW:
+        raise fail(
+            f"row {name!r} has {len(cells)} cells, expected {_CELLS_PER_ROW} "
+            "(Pressure, Viscous, Total, then three coefficients): the row is cut or altered"
+        )
+    return name, cells
+
+
+def _parse_triple(text: str, fail) -> Vector:
+    tokens = text.split()
+    if len(tokens) != 3:
+        raise fail(f"expected three components in '({text})'")
+    x, y, z = (_parse_number(token, fail) for token in tokens)
+    return x, y, z
+
+
+def _parse_number(token: str, fail) -> float:
+    value = float(token) if _NUMBER_RE.match(token) else math.nan
+    if not math.isfinite(value):
+        raise fail(
+            f"{token!r} is not a finite number; the solution diverged or the export is broken"
+        )
+    return value

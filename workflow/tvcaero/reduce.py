@@ -1,0 +1,211 @@
+"""Reduce one case's Fluent tables to lift, drag and pitching moment, and their coefficients.
+
+Method (paper Section III.F, with the frame stated in ``config.yaml``):
+
+1. Net force. Every table gives linear constraints on the net force vector F: a vector table
+   gives F itself, a direction-vector table gives F·n. F's components in the plane of the two
+   frame vectors are found by least squares; they must be determined by the tables (the plane
+   must lie in the span of their directions), and the tables must agree.
+2. Half domain. A model cut at the symmetry plane (the plane of the frame vectors) carries half
+   of the in-plane force and of the pitching moment: both are doubled. The out-of-plane force
+   and the roll and yaw moments of the half model cancel on the full rocket and are dropped.
+3. Wind axes at the case's α: the flow direction u = cos α·e_∞ + sin α·e_L and the lift
+   direction l = −sin α·e_∞ + cos α·e_L, so D = F·u and L = F·l.
+4. Pitching moment about the axis a = e_∞ × e_L (positive restores toward α = 0, the paper's
+   sign), taken from a moment table about ±a or from a vector moment table, and transferred from
+   the table's centre c to the reference centre P: M_P = M_c + (c − P) × F.
+5. q = ½·γ·p·M²; C_L = L/(q S_ref), C_D = D/(q S_ref), C_M = M/(q S_ref d).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from .errors import ReductionError
+from .fluent import Block
+
+#: Relative disagreement allowed between tables of one case. Fluent prints 8 significant
+#: digits and direction vectors with 6, so honest tables agree to about 1e-6.
+CONSISTENCY_TOLERANCE = 1e-5
+_AXIS_TOLERANCE = 1e-4
+
+
+@dataclass(frozen=True)
+class FlightState:
+    """Freestream of one case: α [deg], Mach, static pressure [Pa], static temperature [K],
+    ratio of specific heats and specific gas constant [J/(kg·K)]."""
+
+    alpha_deg: float
+    mach: float
+    pressure: float
+    temperature: float
+    gamma: float
+    gas_constant: float
+
+    @property
+    def dynamic_pressure(self) -> float:
+        """q = ½·γ·p·M² [Pa] (identical to ½·ρ·V² for a perfect gas)."""
+        return 0.5 * self.gamma * self.pressure * self.mach**2
+
+    @property
+    def density(self) -> float:
+        """ρ = p / (R·T) [kg/m³]."""
+        return self.pressure / (self.gas_constant * self.temperature)
+
+    @property
+    def velocity(self) -> float:
+        """V = M·√(γ·R·T) [m/s]."""
+        return self.mach * math.sqrt(self.gamma * self.gas_constant * self.temperature)
+
+
+@dataclass(frozen=True)
+class CaseResult:
+    """Dimensional loads [N, N·m] of the full rocket and their coefficients."""
+
+    lift: float
+    drag: float
+    pitching_moment: float
+    CL: float
+    CD: float
+    CM: float
+    dynamic_pressure: float
+    density: float
+    velocity: float
+    tables_used: tuple[str, ...]
+
+    def as_dict(self) -> dict:
+        return asdict(self)
+
+
+def wind_axes(frame_freestream, frame_lift, alpha_deg: float) -> tuple[np.ndarray, np.ndarray]:
+    """Drag direction u (the flow direction) and lift direction l at α [deg] (step 3)."""
+    e_inf, e_lift = np.asarray(frame_freestream, float), np.asarray(frame_lift, float)
+    alpha = math.radians(alpha_deg)
+    u = math.cos(alpha) * e_inf + math.sin(alpha) * e_lift
+    lift = -math.sin(alpha) * e_inf + math.cos(alpha) * e_lift
+    return u, lift
+
+
+def in_plane_force(blocks: list[Block], frame_freestream, frame_lift) -> tuple[np.ndarray, list]:
+    """The net force projected on the plane of the frame vectors [N] (step 1).
+
+    Returns the force vector (export coordinates) and the force tables it came from.
+    """
+    tables = [b for b in blocks if b.kind == "force"]
+    if not tables:
+        raise ReductionError("no force table found (expected Fluent 'Forces' tables)")
+    rows, values = [], []
+    for block in tables:
+        if block.form == "vector":
+            rows.extend(np.eye(3))
+            values.extend(block.total)
+        else:
+            rows.append(_unit(block.direction, block, "direction vector"))
+            values.append(block.total[0])
+    matrix, rhs = np.array(rows), np.array(values)
+    solution, *_ = np.linalg.lstsq(matrix, rhs, rcond=None)
+    _, singular, vt = np.linalg.svd(matrix)
+    basis = vt[singular > 1e-9 * singular.max()]
+    plane = [np.asarray(frame_freestream, float), np.asarray(frame_lift, float)]
+    for name, e in zip(("drag at α = 0", "lift at α = 0"), plane, strict=True):
+        if np.linalg.norm(e - basis.T @ (basis @ e)) > 1e-6:
+            found = ", ".join(_describe(b) for b in tables)
+            raise ReductionError(
+                f"the force tables cannot give the {name} direction {e.tolist()}: found {found}. "
+                "Export a global 'Forces' table, or direction-vector tables along both the "
+                "freestream and the lift directions of exports.frame"
+            )
+    _check_consistent(matrix @ solution - rhs, rhs, tables, "force")
+    force = sum((solution @ e) * e for e in plane)
+    return force, tables
+
+
+def pitching_moment(
+    blocks: list[Block], force: np.ndarray, pitch_axis: np.ndarray, center: np.ndarray
+) -> tuple[float, list]:
+    """Moment about `pitch_axis` through `center` [N·m] (step 4), from every usable table."""
+    tables = [b for b in blocks if b.kind == "moment"]
+    estimates, used = [], []
+    for block in tables:
+        if block.form == "vector":
+            about_axis = float(np.dot(block.total, pitch_axis))
+        else:
+            axis = _unit(block.direction, block, "moment axis")
+            alignment = float(axis @ pitch_axis)
+            if abs(abs(alignment) - 1) > _AXIS_TOLERANCE:
+                continue
+            about_axis = math.copysign(1.0, alignment) * block.total[0]
+        offset = np.asarray(block.center) - center
+        estimates.append(about_axis + float(np.cross(offset, force) @ pitch_axis))
+        used.append(block)
+    if not used:
+        axes = ", ".join(_describe(b) for b in tables) or "no moment table at all"
+        raise ReductionError(
+            f"no moment table about the pitch axis ±{pitch_axis.tolist()} (freestream × lift); "
+            f"found {axes}. Export 'Moments' with that axis, or the global moment table"
+        )
+    values = np.array(estimates)
+    _check_consistent(values - values.mean(), values, used, "moment")
+    return float(values.mean()), used
+
+
+def reduce_case(
+    blocks: list[Block], state: FlightState, *, half_domain: bool, frame: dict, reference: dict
+) -> CaseResult:
+    """Loads of the full rocket and C_L, C_D, C_M for one case (steps 1–5)."""
+    freestream, lift_dir = frame["freestream"], frame["lift"]
+    pitch_axis = np.cross(freestream, lift_dir)
+    force, force_tables = in_plane_force(blocks, freestream, lift_dir)
+    moment, moment_tables = pitching_moment(
+        blocks, force, pitch_axis, np.asarray(reference["moment_center"], float)
+    )
+    factor = 2.0 if half_domain else 1.0
+    force, moment = factor * force, factor * moment
+    u, lift_axis = wind_axes(freestream, lift_dir, state.alpha_deg)
+    q, area, length = state.dynamic_pressure, reference["area"], reference["length"]
+    drag, lift = float(force @ u), float(force @ lift_axis)
+    return CaseResult(
+        lift=lift,
+        drag=drag,
+        pitching_moment=moment,
+        CL=lift / (q * area),
+        CD=drag / (q * area),
+        CM=moment / (q * area * length),
+        dynamic_pressure=q,
+        density=state.density,
+        velocity=state.velocity,
+        tables_used=tuple(b.where for b in force_tables + moment_tables),
+    )
+
+
+def _unit(vector, block: Block, what: str) -> np.ndarray:
+    v = np.asarray(vector, float)
+    norm = float(np.linalg.norm(v))
+    if abs(norm - 1) > _AXIS_TOLERANCE:
+        raise ReductionError(
+            f"{block.where}: the {what} {list(vector)} is not a unit vector (length {norm:.6g}). "
+            "Fluent reports the table along the vector as typed, so the value is ambiguous; "
+            "export it again with a unit vector"
+        )
+    return v / norm
+
+
+def _describe(block: Block) -> str:
+    if block.form == "vector":
+        return f"a global {block.kind} table ({block.where})"
+    what = "direction" if block.kind == "force" else "axis"
+    return f"a {block.kind} table with {what} {list(block.direction)} ({block.where})"
+
+
+def _check_consistent(residual: np.ndarray, values: np.ndarray, tables: list, kind: str) -> None:
+    scale = float(np.abs(values).max(initial=0.0))
+    worst = float(np.abs(residual).max(initial=0.0))
+    if worst > CONSISTENCY_TOLERANCE * scale + 1e-12:
+        listed = "; ".join(t.where for t in tables)
+        raise ReductionError(
+            f"the {kind} tables disagree by {worst:.6g} (relative {worst / scale:.2g}): {listed}. "
+            "They come from different solutions; export all tables of a case from one solution"
+        )

@@ -1,0 +1,92 @@
+"""The regression table in the layout of the paper's Table 2, as CSV, Markdown and LaTeX.
+
+Rows A, B, C, D, then the mean and maximum relative errors; columns C_L, C_D, C_M. Values come
+from the coefficients document, so the table always shows what consumers read.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+from typing import Any
+
+COLUMNS = ("CL", "CD", "CM")
+_LATEX_NAMES = {"CL": "$C_L$", "CD": "$C_D$", "CM": "$C_M$"}
+_PARAMETERS = ("A", "B", "C", "D")
+_SIGNIFICANT = 5  # as Table 2 prints them
+
+
+def regression_rows(document: dict[str, Any]) -> list[tuple[str, list[str]]]:
+    """(row label, one cell per coefficient) for the table; "-" where a model has no such term."""
+    coefficients = document["coefficients"]
+    rows = []
+    for p in _PARAMETERS:
+        cells = []
+        for name in COLUMNS:
+            parameter = coefficients[name]["parameters"].get(p)
+            cells.append("-" if parameter is None else f"{parameter['value']:.{_SIGNIFICANT}g}")
+        rows.append((p, cells))
+    rows.append(("MRE (%)", [f"{coefficients[n]['mre_percent']:.3f}" for n in COLUMNS]))
+    rows.append(
+        ("Max. RE (%)", [f"{coefficients[n]['max_relative_error_percent']:.3f}" for n in COLUMNS])
+    )
+    rows.append(("Points in MRE", [str(coefficients[n]["n_error_points"]) for n in COLUMNS]))
+    return rows
+
+
+def _note(document: dict[str, Any]) -> str:
+    excluded = [
+        f"{n} leaves out {document['coefficients'][n]['error_excludes']}"
+        for n in COLUMNS
+        if document["coefficients"][n]["error_excludes"]
+    ]
+    return (
+        "MRE: mean of |fit - CFD| / |CFD| over the cases; "
+        + "; ".join(excluded)
+        + ". Alpha in degrees; parameters to 5 significant digits (full precision in "
+        "coefficients.json)."
+    )
+
+
+def to_csv(document: dict[str, Any]) -> str:
+    buffer = io.StringIO()
+    writer = csv.writer(buffer, lineterminator="\n")
+    writer.writerow(["Coefficient", *COLUMNS])
+    writer.writerows([label, *cells] for label, cells in regression_rows(document))
+    return buffer.getvalue()
+
+
+def to_markdown(document: dict[str, Any]) -> str:
+    lines = [
+        "| Coefficient | C_L | C_D | C_M |",
+        "| --- | ---: | ---: | ---: |",
+        *(f"| {label} | " + " | ".join(cells) + " |" for label, cells in regression_rows(document)),
+        "",
+        _note(document),
+    ]
+    return "\n".join(lines) + "\n"
+
+
+def to_latex(document: dict[str, Any]) -> str:
+    body = [
+        f"{label.replace('%', chr(92) + '%')} & " + " & ".join(cells) + r" \\"
+        for label, cells in regression_rows(document)
+    ]
+    return "\n".join(
+        [
+            r"\begin{table}[htbp]",
+            r"\centering",
+            r"\caption{Regression model coefficients and MRE.}",
+            r"\begin{tabular}{lrrr}",
+            r"\hline",
+            "Coefficient & " + " & ".join(_LATEX_NAMES[n] for n in COLUMNS) + r" \\",
+            r"\hline",
+            *body,
+            r"\hline",
+            r"\end{tabular}",
+            "",
+            r"\smallskip",
+            r"{\footnotesize " + _note(document).replace("%", r"\%").replace("|", "$|$") + "}",
+            r"\end{table}",
+        ]
+    ) + "\n"

@@ -60,9 +60,13 @@ def to_si(text: object, kind: str, where: str) -> float:
         return float(quantity.to(target).magnitude)
     except pint.errors.DimensionalityError as e:
         raise ConfigError(
-            f"{where}: {text!r} is not a {kind.replace('_', ' ')} (expected units convertible "
+            f"{where}: {text!r} is not {_article(kind)} {kind.replace('_', ' ')} (expected units convertible "
             f"to {target}, like '{_example(kind)}')"
         ) from e
+
+
+def _article(kind: str) -> str:
+    return "an" if kind[0] in "aeiou" else "a"
 
 
 def _example(kind: str) -> str:

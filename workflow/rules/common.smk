@@ -1,8 +1,7 @@
 # Parse-time setup: validate config.yaml and read the manifest. Both raise a clear
 # TvcaeroError before any job starts; only cheap modules are imported here.
 try:
-    from tvcaero.config import load_settings
-    from tvcaero.manifest import read_manifest
+    from tvcaero import __version__ as TVCAERO_VERSION, load_settings, read_manifest
 except ModuleNotFoundError as missing:
     raise WorkflowError(
         "the tvcaero package is not installed in this Python; run 'pip install -e .' in the "

@@ -14,6 +14,7 @@ rule fit:
         reference=SETTINGS.reduction_params()["reference"],
         reference_text=SETTINGS.reference_text,
         half_domain=SETTINGS.half_domain,
+        tvcaero_version=TVCAERO_VERSION,  # a new release reruns the steps
     script:
         "../scripts/fit.py"
 

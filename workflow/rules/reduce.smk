@@ -11,5 +11,6 @@ rule reduce_case:
         file=file_of,
         state=state_of,
         reduction=SETTINGS.reduction_params(),
+        tvcaero_version=TVCAERO_VERSION,  # a new release reruns the steps
     script:
         "../scripts/reduce_case.py"

@@ -3,4 +3,12 @@
 from tvcaero.steps import fit_step, run_logged
 
 sm = snakemake  # noqa: F821  (injected by Snakemake)
-run_logged(sm.log[0], fit_step, list(sm.input.records), **dict(sm.output.items()), **sm.params)
+run_logged(
+    sm.log[0],
+    fit_step,
+    list(sm.input.records),
+    **dict(sm.output.items()),
+    reference=sm.params.reference,
+    reference_text=sm.params.reference_text,
+    half_domain=sm.params.half_domain,
+)

@@ -3,4 +3,13 @@
 from tvcaero.steps import reduce_case_step, run_logged
 
 sm = snakemake  # noqa: F821  (injected by Snakemake)
-run_logged(sm.log[0], reduce_case_step, sm.input.export, sm.output.record, **sm.params)
+run_logged(
+    sm.log[0],
+    reduce_case_step,
+    sm.input.export,
+    sm.output.record,
+    case=sm.params.case,
+    file=sm.params.file,
+    state=sm.params.state,
+    reduction=sm.params.reduction,
+)

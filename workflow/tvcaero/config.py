@@ -85,7 +85,9 @@ def validate_config(config: dict[str, Any]) -> None:
     validator = jsonschema.Draft202012Validator(schema)
     problems = sorted(validator.iter_errors(config), key=lambda e: list(map(str, e.path)))
     if problems:
-        lines = [f"  - {'.'.join(map(str, e.path)) or '(top level)'}: {e.message}" for e in problems]
+        lines = [
+            f"  - {'.'.join(map(str, e.path)) or '(top level)'}: {e.message}" for e in problems
+        ]
         raise ConfigError(
             "config.yaml does not match workflow/schemas/config.schema.yaml:\n" + "\n".join(lines)
         )
@@ -103,7 +105,9 @@ def load_settings(config: dict[str, Any]) -> Settings:
         frame=frame,
         freestream=Freestream(
             pressure=_positive(freestream["pressure"], "pressure", "freestream.pressure"),
-            temperature=_positive(freestream["temperature"], "temperature", "freestream.temperature"),
+            temperature=_positive(
+                freestream["temperature"], "temperature", "freestream.temperature"
+            ),
             gamma=float(freestream["gamma"]),
             gas_constant=_positive(
                 freestream["gas_constant"], "specific_gas_constant", "freestream.gas_constant"

@@ -122,13 +122,13 @@ def half_model_tables(case: ExampleCase, pressure: float = SEA_LEVEL_PRESSURE) -
     rolling, yawing = 0.004 * moment + 0.01, 0.6 * side * REFERENCE_LENGTH  # likewise
     rows_force, rows_moment = [], []
     for name, s_drag, s_lift, s_side, s_moment, viscous in _ZONES:
-        force_total = s_drag * drag * drag_dir + s_lift * lift * lift_dir + s_side * side * np.array(
-            [0, 1.0, 0]
+        force_total = (
+            s_drag * drag * drag_dir
+            + s_lift * lift * lift_dir
+            + s_side * side * np.array([0, 1.0, 0])
         )
         force_viscous = viscous * s_drag * drag * drag_dir
-        moment_cg = (
-            s_moment * moment * pitch_axis + s_lift * np.array([rolling, 0, yawing])
-        )
+        moment_cg = s_moment * moment * pitch_axis + s_lift * np.array([rolling, 0, yawing])
         moment_nose = moment_cg + np.cross(np.array(MOMENT_CENTER), force_total)
         # viscous moment about the nose: the viscous force acting along the body axis
         moment_viscous = np.cross(np.array(MOMENT_CENTER) * 0.5, force_viscous)
@@ -188,8 +188,9 @@ def write_example(
 def main(argv: Sequence[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("directory", nargs="?", default="cfd_exports")
-    parser.add_argument("--alphas", type=float, nargs="+", default=ALPHAS_DEG,
-                        help="angles of attack [deg]")
+    parser.add_argument(
+        "--alphas", type=float, nargs="+", default=ALPHAS_DEG, help="angles of attack [deg]"
+    )
     parser.add_argument("--machs", type=float, nargs="+", default=MACHS, help="Mach numbers")
     args = parser.parse_args(argv)
     for path in write_example(args.directory, args.alphas, args.machs):

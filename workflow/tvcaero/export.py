@@ -21,6 +21,9 @@ from .models import MODELS
 SCHEMA_VERSION = "1.0.0"
 COEFFICIENTS_SCHEMA = SCHEMA_DIR / "coefficients.schema.json"
 
+#: The libraries whose versions can change the products' bytes (fits, tables, figures).
+PROVENANCE_PACKAGES = ("lmfit", "matplotlib", "numpy", "pandas", "scipy")
+
 CONVENTIONS = {
     "alpha": "angle of attack [deg]; positive tilts the flow toward the lift direction",
     "lift": "CL: force normal to the freestream, positive in the lift direction",
@@ -61,13 +64,24 @@ def coefficients_document(
         },
         "coefficients": {name: _coefficient(fits[name]) for name in MODELS},
         "reference": {
-            "area": {"value": reference["area"], "unit": "m^2",
-                     "as_configured": reference_text["area"], "symbol": "S_ref"},
-            "length": {"value": reference["length"], "unit": "m",
-                       "as_configured": reference_text["length"], "symbol": "d"},
-            "moment_center": {"value": list(reference["moment_center"]), "unit": "m",
-                              "as_configured": reference_text["moment_center"],
-                              "frame": "the CFD export's coordinates"},
+            "area": {
+                "value": reference["area"],
+                "unit": "m^2",
+                "as_configured": reference_text["area"],
+                "symbol": "S_ref",
+            },
+            "length": {
+                "value": reference["length"],
+                "unit": "m",
+                "as_configured": reference_text["length"],
+                "symbol": "d",
+            },
+            "moment_center": {
+                "value": list(reference["moment_center"]),
+                "unit": "m",
+                "as_configured": reference_text["moment_center"],
+                "frame": "the CFD export's coordinates",
+            },
         },
         "conventions": CONVENTIONS,
         "validity": {
@@ -77,10 +91,12 @@ def coefficients_document(
         },
         "provenance": {
             "tvcaero_version": _version("tvcaero"),
-            "packages": {p: _version(p) for p in ("lmfit", "numpy", "scipy")},
+            "packages": {p: _version(p) for p in PROVENANCE_PACKAGES},
             "fit_method": "lmfit leastsq, unweighted, on the coefficients",
             "half_domain": half_domain,
-            "inputs": [{"case": c["case"], "file": c["file"], "sha256": c["sha256"]} for c in cases],
+            "inputs": [
+                {"case": c["case"], "file": c["file"], "sha256": c["sha256"]} for c in cases
+            ],
         },
     }
 

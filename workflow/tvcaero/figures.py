@@ -15,17 +15,21 @@ import matplotlib
 
 matplotlib.use("Agg")
 
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-import pandas as pd  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
+import pandas as pd
 
-from .files import write_atomic  # noqa: E402
-from .fitting import evaluate  # noqa: E402
-from .models import MODELS  # noqa: E402
+from .files import write_atomic
+from .fitting import evaluate
+from .models import MODELS
 
 STYLE = Path(__file__).resolve().parent.parent / "tvcaero.mplstyle"
-FIGURES = ("fig5_lift_vs_mach", "fig6_moment_vs_mach", "fig7_drag_vs_alpha",
-           "fig8_lift_moment_surfaces")
+FIGURES = (
+    "fig5_lift_vs_mach",
+    "fig6_moment_vs_mach",
+    "fig7_drag_vs_alpha",
+    "fig8_lift_moment_surfaces",
+)
 FORMATS = ("png", "pdf")
 _LABELS = {
     "CL": r"Lift coefficient $C_L$",
@@ -49,10 +53,15 @@ def write_figures(
     document: dict[str, Any], cases: pd.DataFrame, directory: str | Path, style: str | Path = STYLE
 ) -> None:
     """Draw Figures 5–8 and write them as PNG and PDF into `directory`."""
-    params = {n: {p: v["value"] for p, v in c["parameters"].items()}
-              for n, c in document["coefficients"].items()}
+    params = {
+        n: {p: v["value"] for p, v in c["parameters"].items()}
+        for n, c in document["coefficients"].items()
+    }
     mach_range = (document["validity"]["mach"]["min"], document["validity"]["mach"]["max"])
-    alpha_range = (document["validity"]["alpha_deg"]["min"], document["validity"]["alpha_deg"]["max"])
+    alpha_range = (
+        document["validity"]["alpha_deg"]["min"],
+        document["validity"]["alpha_deg"]["max"],
+    )
     with plt.style.context(str(style)):
         figures = {
             "fig5_lift_vs_mach": _versus_mach("CL", params["CL"], cases, mach_range),
@@ -75,16 +84,28 @@ def _versus_mach(name: str, values: dict, cases: pd.DataFrame, mach_range) -> pl
     alphas = sorted(a for a in cases["alpha_deg"].unique() if a != 0)
     colors = plt.cm.viridis(np.linspace(0.0, 0.8, max(len(alphas), 1)))
     for alpha, color in zip(alphas, colors, strict=False):
-        axes.plot(mach, evaluate(MODELS[name], values, alpha, mach), color=color,
-                  label=rf"model, $\alpha$ = {alpha:g}°")
+        axes.plot(
+            mach,
+            evaluate(MODELS[name], values, alpha, mach),
+            color=color,
+            label=rf"model, $\alpha$ = {alpha:g}°",
+        )
         at_alpha = cases[cases["alpha_deg"] == alpha]
-        axes.plot(at_alpha["mach"], at_alpha[name], "o", color=color, mfc="none",
-                  label=rf"CFD, $\alpha$ = {alpha:g}°")
+        axes.plot(
+            at_alpha["mach"],
+            at_alpha[name],
+            "o",
+            color=color,
+            mfc="none",
+            label=rf"CFD, $\alpha$ = {alpha:g}°",
+        )
     axes.set_xlabel(_MACH_LABEL)
     axes.set_ylabel(_LABELS[name])
     what = "Lift" if name == "CL" else "Pitching-moment"
-    axes.set_title(f"{what} coefficient against Mach number: model ({MODELS[name].equation}) "
-                   "and CFD", fontsize=9)
+    axes.set_title(
+        f"{what} coefficient against Mach number: model ({MODELS[name].equation}) and CFD",
+        fontsize=9,
+    )
     axes.legend(ncols=2, fontsize=8)
     return figure
 
@@ -93,19 +114,28 @@ def _drag_versus_alpha(values: dict, cases: pd.DataFrame, alpha_range) -> plt.Fi
     """Fig 7: C_D against α (the model has no Mach term), with the CFD at every Mach."""
     figure, axes = plt.subplots()
     alpha = np.linspace(*alpha_range, 100)
-    axes.plot(alpha, evaluate(MODELS["CD"], values, alpha, 0.0), color="black",
-              label="model (all Mach)")
+    axes.plot(
+        alpha, evaluate(MODELS["CD"], values, alpha, 0.0), color="black", label="model (all Mach)"
+    )
     machs = sorted(cases["mach"].unique())
     markers = "osD^v<>ph*"
     colors = plt.cm.viridis(np.linspace(0.0, 0.9, len(machs)))
     for index, (mach, color) in enumerate(zip(machs, colors, strict=True)):
         at_mach = cases[cases["mach"] == mach]
-        axes.plot(at_mach["alpha_deg"], at_mach["CD"], markers[index % len(markers)],
-                  color=color, mfc="none", label=f"CFD, M = {mach:g}")
+        axes.plot(
+            at_mach["alpha_deg"],
+            at_mach["CD"],
+            markers[index % len(markers)],
+            color=color,
+            mfc="none",
+            label=f"CFD, M = {mach:g}",
+        )
     axes.set_xlabel(_ALPHA_LABEL)
     axes.set_ylabel(_LABELS["CD"])
-    axes.set_title(f"Drag coefficient against angle of attack: model "
-                   f"({MODELS['CD'].equation}) and CFD", fontsize=9)
+    axes.set_title(
+        f"Drag coefficient against angle of attack: model ({MODELS['CD'].equation}) and CFD",
+        fontsize=9,
+    )
     axes.legend(ncols=2, fontsize=8)
     return figure
 
@@ -117,15 +147,32 @@ def _surfaces(params: dict, cases: pd.DataFrame, mach_range, alpha_range) -> plt
     for index, name in enumerate(("CL", "CM")):
         axes = figure.add_subplot(1, 2, index + 1, projection="3d")
         surface = evaluate(MODELS[name], params[name], alpha, mach)
-        axes.plot_surface(mach, alpha, surface, cmap="viridis", alpha=0.85, linewidth=0,
-                          antialiased=True, rstride=2, cstride=2)
-        axes.scatter(cases["mach"], cases["alpha_deg"], cases[name], color="black", s=12,
-                     depthshade=False, label="CFD")
+        axes.plot_surface(
+            mach,
+            alpha,
+            surface,
+            cmap="viridis",
+            alpha=0.85,
+            linewidth=0,
+            antialiased=True,
+            rstride=2,
+            cstride=2,
+        )
+        axes.scatter(
+            cases["mach"],
+            cases["alpha_deg"],
+            cases[name],
+            color="black",
+            s=12,
+            depthshade=False,
+            label="CFD",
+        )
         axes.set_xlabel(_MACH_LABEL, fontsize=8)
         axes.set_ylabel(_ALPHA_LABEL, fontsize=8)
         axes.set_zlabel(_LABELS[name].replace(" (restoring +)", ""), fontsize=8)
-        axes.set_title(f"{_LABELS[name].split(' $')[0]} model ({MODELS[name].equation})",
-                       fontsize=9)
+        axes.set_title(
+            f"{_LABELS[name].split(' $')[0]} model ({MODELS[name].equation})", fontsize=9
+        )
         axes.view_init(elev=22, azim=-130)
         axes.legend(loc="upper left", fontsize=8)
     return figure

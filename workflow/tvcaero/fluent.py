@@ -84,12 +84,13 @@ def parse_blocks(text: str, path: str = "<text>") -> list[Block]:
     lines = [line.rstrip() for line in re.split(r"\r\n|\r|\n", text)]
     blocks = []
     index = 0
+    last = max((i for i, line in enumerate(lines) if line.strip()), default=0)
     while index < len(lines):
         title = _match_title(lines[index])
         if title is None:
             index += 1
             continue
-        block, index = _parse_table(lines, index, title, path)
+        block, index = _parse_table(lines, index, title, path, last)
         blocks.append(block)
     return blocks
 
@@ -103,12 +104,17 @@ def _match_title(line: str) -> tuple[str, str, re.Match[str]] | None:
 
 
 def _parse_table(
-    lines: list[str], start: int, title: tuple[str, str, re.Match[str]], path: str
+    lines: list[str], start: int, title: tuple[str, str, re.Match[str]], path: str, last: int
 ) -> tuple[Block, int]:
-    """Parse the table whose title is at `start`; return it and the index after its Net row."""
+    """Parse the table whose title is at `start`; return it and the index after its Net row.
+
+    `last` is the index of the file's last non-blank line, to tell a cut file in errors.
+    """
     kind, form, match = title
 
     def fail(message: str, index: int) -> FluentParseError:
+        if index >= last and "truncated" not in message:
+            message += "; the file ends here, so it is probably truncated (write or copy it again)"
         return FluentParseError(message, path, index + 1)
 
     header_index = start + 1
@@ -149,10 +155,14 @@ def _parse_table(
         _parse_row(lines[index], form, lambda m, i=index: fail(m, i))
         index += 1
     if index >= len(lines):
-        raise fail("the file ends before the table's '-----' rule and 'Net' row: truncated", index - 1)
+        raise fail(
+            "the file ends before the table's '-----' rule and 'Net' row: truncated", index - 1
+        )
     net_index = index + 1
     if net_index >= len(lines) or not lines[net_index].startswith("Net "):
-        raise fail("the table has no 'Net' row after its '-----' rule", min(net_index, len(lines) - 1))
+        raise fail(
+            "the table has no 'Net' row after its '-----' rule", min(net_index, len(lines) - 1)
+        )
     _, cells = _parse_row(lines[net_index], form, lambda m: fail(m, net_index))
     scale = force_scale * (length_scale if kind == "moment" else 1.0)
     total = tuple(value * scale for value in cells[_TOTAL_COLUMN])

@@ -19,7 +19,9 @@ _COLUMNS = ("Pressure", "Viscous", "Total", "Pressure", "Viscous", "Total")
 
 def force_title(direction: Sequence[float] | None = None) -> str:
     """``Forces`` (global vector table) or ``Forces - Direction Vector (x y z)``."""
-    return "Forces" if direction is None else f"Forces - Direction Vector {_title_vector(direction)}"
+    return (
+        "Forces" if direction is None else f"Forces - Direction Vector {_title_vector(direction)}"
+    )
 
 
 def moment_title(center: Sequence[float], axis: Sequence[float] | None = None) -> str:
@@ -72,8 +74,8 @@ def _cell(cell: Cell) -> str:
 
 
 def _number(value: float) -> str:
-    return "%.8g" % (value + 0.0)  # + 0.0 prints -0.0 as 0, as Fluent does  # noqa: UP031
+    return "%.8g" % (value + 0.0)  # + 0.0 prints -0.0 as 0, as Fluent does
 
 
 def _title_vector(vector: Sequence[float]) -> str:
-    return "(" + " ".join("%g" % (v + 0.0) for v in vector) + ")"  # noqa: UP031
+    return "(" + " ".join("%g" % (v + 0.0) for v in vector) + ")"

@@ -78,9 +78,7 @@ def _case(row: dict[str, str | None], path: Path, line: int) -> Case:
         raise ManifestError("the 'file' column is empty", path, line)
     mach = _number(row, "mach", path, line)
     if not 0 < mach < 1:
-        raise ManifestError(
-            f"mach = {mach} is outside (0, 1): the model is subsonic", path, line
-        )
+        raise ManifestError(f"mach = {mach} is outside (0, 1): the model is subsonic", path, line)
     export = path.parent / file
     if not export.exists():
         raise ManifestError(

@@ -20,8 +20,9 @@ from .files import dumps_json, sha256, write_atomic
 log = logging.getLogger("tvcaero")
 
 
-def reduce_case_step(export: str, output: str, *, case: str, file: str, state: dict,
-                     reduction: dict) -> None:
+def reduce_case_step(
+    export: str, output: str, *, case: str, file: str, state: dict, reduction: dict
+) -> None:
     """Read one case's export and write its loads and coefficients as JSON to `output`."""
     from .fluent import read_blocks
     from .reduce import FlightState, reduce_case
@@ -38,9 +39,18 @@ def reduce_case_step(export: str, output: str, *, case: str, file: str, state: d
     write_atomic(output, dumps_json(record))
 
 
-def fit_step(case_records: Sequence[str], *, coefficients: str, cases: str, table_csv: str,
-             table_md: str, table_tex: str, reference: dict, reference_text: dict,
-             half_domain: bool) -> None:
+def fit_step(
+    case_records: Sequence[str],
+    *,
+    coefficients: str,
+    cases: str,
+    table_csv: str,
+    table_md: str,
+    table_tex: str,
+    reference: dict,
+    reference_text: dict,
+    half_domain: bool,
+) -> None:
     """Fit the models to every case and write the coefficients file, the case table and the
     regression tables."""
     import json

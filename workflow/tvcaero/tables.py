@@ -72,21 +72,24 @@ def to_latex(document: dict[str, Any]) -> str:
         f"{label.replace('%', chr(92) + '%')} & " + " & ".join(cells) + r" \\"
         for label, cells in regression_rows(document)
     ]
-    return "\n".join(
-        [
-            r"\begin{table}[htbp]",
-            r"\centering",
-            r"\caption{Regression model coefficients and MRE.}",
-            r"\begin{tabular}{lrrr}",
-            r"\hline",
-            "Coefficient & " + " & ".join(_LATEX_NAMES[n] for n in COLUMNS) + r" \\",
-            r"\hline",
-            *body,
-            r"\hline",
-            r"\end{tabular}",
-            "",
-            r"\smallskip",
-            r"{\footnotesize " + _note(document).replace("%", r"\%").replace("|", "$|$") + "}",
-            r"\end{table}",
-        ]
-    ) + "\n"
+    return (
+        "\n".join(
+            [
+                r"\begin{table}[htbp]",
+                r"\centering",
+                r"\caption{Regression model coefficients and MRE.}",
+                r"\begin{tabular}{lrrr}",
+                r"\hline",
+                "Coefficient & " + " & ".join(_LATEX_NAMES[n] for n in COLUMNS) + r" \\",
+                r"\hline",
+                *body,
+                r"\hline",
+                r"\end{tabular}",
+                "",
+                r"\smallskip",
+                r"{\footnotesize " + _note(document).replace("%", r"\%").replace("|", "$|$") + "}",
+                r"\end{table}",
+            ]
+        )
+        + "\n"
+    )

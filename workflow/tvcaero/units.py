@@ -60,8 +60,8 @@ def to_si(text: object, kind: str, where: str) -> float:
         return float(quantity.to(target).magnitude)
     except pint.errors.DimensionalityError as e:
         raise ConfigError(
-            f"{where}: {text!r} is not {_article(kind)} {kind.replace('_', ' ')} (expected units convertible "
-            f"to {target}, like '{_example(kind)}')"
+            f"{where}: {text!r} is not {_article(kind)} {kind.replace('_', ' ')} "
+            f"(expected units convertible to {target}, like '{_example(kind)}')"
         ) from e
 
 
@@ -82,8 +82,19 @@ def _example(kind: str) -> str:
 
 
 #: Fluent's lowercase unit spellings (Fluent 15 prints ``(n)`` and ``(n-m)``).
-_FLUENT_ALIASES = {"n": "N", "m": "m", "lbf": "lbf", "ft": "ft", "in": "inch", "mm": "mm",
-                   "cm": "cm", "kn": "kN", "dyne": "dyne", "kgf": "kgf", "pdl": "poundal"}
+_FLUENT_ALIASES = {
+    "n": "N",
+    "m": "m",
+    "lbf": "lbf",
+    "ft": "ft",
+    "in": "inch",
+    "mm": "mm",
+    "cm": "cm",
+    "kn": "kN",
+    "dyne": "dyne",
+    "kgf": "kgf",
+    "pdl": "poundal",
+}
 
 
 def fluent_label_units(label: str) -> tuple[float, float]:

@@ -8,6 +8,7 @@ plain SI floats, so the Snakemake rules can pass them through ``params:``.
 
 from __future__ import annotations
 
+import copy
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
@@ -82,7 +83,7 @@ def validate_config(config: dict[str, Any]) -> None:
     import yaml
 
     schema = yaml.safe_load(CONFIG_SCHEMA.read_text())
-    validator = jsonschema.Draft202012Validator(schema)
+    validator = _filling_defaults(jsonschema.Draft202012Validator)(schema)
     problems = sorted(validator.iter_errors(config), key=lambda e: list(map(str, e.path)))
     if problems:
         lines = [
@@ -91,6 +92,23 @@ def validate_config(config: dict[str, Any]) -> None:
         raise ConfigError(
             "config.yaml does not match workflow/schemas/config.schema.yaml:\n" + "\n".join(lines)
         )
+
+
+def _filling_defaults(validator_class):
+    """A validator that also writes each property's schema ``default`` into the instance, as
+    Snakemake's own ``validate`` does (the recipe of the jsonschema FAQ)."""
+    import jsonschema
+
+    check_properties = validator_class.VALIDATORS["properties"]
+
+    def properties(validator, properties, instance, schema):
+        if validator.is_type(instance, "object"):
+            for name, subschema in properties.items():
+                if "default" in subschema:
+                    instance.setdefault(name, copy.deepcopy(subschema["default"]))
+        yield from check_properties(validator, properties, instance, schema)
+
+    return jsonschema.validators.extend(validator_class, {"properties": properties})
 
 
 def load_settings(config: dict[str, Any]) -> Settings:

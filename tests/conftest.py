@@ -1,0 +1,44 @@
+"""Shared fixtures: paths of the repository and a scratch copy of the workflow."""
+
+from __future__ import annotations
+
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+WORKFLOW_FILES = ("Snakefile", "config.yaml", "workflow", "cfd_exports", "profiles")
+
+
+def copy_workflow(target: Path) -> Path:
+    """Copy what a user's checkout holds for a run (no fits/, no build/) into `target`."""
+    for name in WORKFLOW_FILES:
+        source = ROOT / name
+        if source.is_dir():
+            shutil.copytree(source, target / name, ignore=shutil.ignore_patterns("__pycache__"))
+        else:
+            shutil.copy2(source, target / name)
+    return target
+
+
+def snakemake(directory: Path, *args: str) -> subprocess.CompletedProcess:
+    """Run the Snakemake command line in `directory` with two cores; never raises."""
+    return subprocess.run(
+        [sys.executable, "-m", "snakemake", "--cores", "2", *args],
+        cwd=directory,
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+
+
+@pytest.fixture(scope="session")
+def finished_run(tmp_path_factory) -> Path:
+    """A copy of the workflow on which `snakemake` has run once, successfully."""
+    directory = copy_workflow(tmp_path_factory.mktemp("workflow"))
+    result = snakemake(directory)
+    assert result.returncode == 0, result.stderr[-4000:]
+    return directory

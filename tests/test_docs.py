@@ -1,0 +1,66 @@
+"""The README, the shipped config.yaml and the config schema describe the same keys, and the
+README's result table is the one the pipeline wrote."""
+
+from __future__ import annotations
+
+import re
+
+import yaml
+
+from conftest import ROOT
+
+README = (ROOT / "README.md").read_text()
+SCHEMA = yaml.safe_load((ROOT / "workflow/schemas/config.schema.yaml").read_text())
+
+
+def _schema_keys(schema, prefix=""):
+    keys = set()
+    for name, sub in schema.get("properties", {}).items():
+        path = f"{prefix}{name}"
+        if sub.get("type") == "object" and "properties" in sub:
+            keys |= _schema_keys(sub, path + ".")
+        else:
+            keys.add(path)
+    return keys
+
+
+def _config_keys(node, prefix=""):
+    keys = set()
+    for name, value in node.items():
+        path = f"{prefix}{name}"
+        keys |= _config_keys(value, path + ".") if isinstance(value, dict) else {path}
+    return keys
+
+
+def test_readme_config_table_matches_the_schema():
+    sections = tuple(f"{name}." for name in SCHEMA["properties"])
+    rows = re.findall(r"^\| `([a-z_.]+)` \|", README, flags=re.M)
+    documented = {row for row in rows if row.startswith(sections)}
+    assert documented == _schema_keys(SCHEMA)
+
+
+def test_shipped_config_sets_every_schema_key():
+    shipped = yaml.safe_load((ROOT / "config.yaml").read_text())
+    assert _config_keys(shipped) == _schema_keys(SCHEMA)
+
+
+def test_every_schema_key_is_described():
+    def walk(schema):
+        for name, sub in schema.get("properties", {}).items():
+            assert sub.get("description"), name
+            walk(sub)
+
+    walk(SCHEMA)
+
+
+def test_readme_results_are_the_committed_regression_table():
+    table = (ROOT / "fits/regression_table.md").read_text()
+    for label in ("A", "B", "C", "D", "MRE (%)"):
+        row = re.search(rf"^\| {re.escape(label)} \|.*$", table, flags=re.M).group(0)
+        assert row in README, row
+
+
+def test_quick_start_has_the_two_commands():
+    assert "pip install -e . && snakemake" in README
+    assert "pip install -e '.[test]' && pytest" in README
+    assert "pip install -e '.[test]' && pytest" in (ROOT / ".ci/run").read_text()

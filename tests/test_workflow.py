@@ -1,0 +1,214 @@
+"""The Snakemake workflow end to end: products, determinism, reruns, failures, report, lint.
+
+Each test works on its own copy of the workflow (see conftest.py), so the repository's fits/
+are never touched; the first run is shared by the tests that only read it.
+"""
+
+from __future__ import annotations
+
+import json
+import re
+import shutil
+from importlib import metadata
+from pathlib import Path
+
+import pandas as pd
+import pytest
+
+from conftest import ROOT, copy_workflow, snakemake
+
+PRODUCTS = sorted(
+    p.relative_to(ROOT / "fits").as_posix() for p in (ROOT / "fits").rglob("*") if p.is_file()
+)
+DATA_PRODUCTS = [p for p in PRODUCTS if not p.startswith("figures/")]
+
+
+def _planned_jobs(directory: Path) -> list[str]:
+    """(rule, case) of every job a dry run would execute."""
+    output = snakemake(directory, "--dry-run").stdout
+    jobs = []
+    for block in re.split(r"\n(?=(?:local)?rule \w+:)", output):
+        match = re.match(r"(?:local)?rule (\w+):", block)
+        if match:
+            case = re.search(r"wildcards: case=(\S+)", block)
+            jobs.append(f"{match.group(1)}:{case.group(1)}" if case else match.group(1))
+    return sorted(jobs)
+
+
+def _hashes(directory: Path) -> dict[str, bytes]:
+    return {p: (directory / "fits" / p).read_bytes() for p in PRODUCTS}
+
+
+def test_run_publishes_every_product(finished_run):
+    """A run writes exactly the products the repository ships in fits/ (issue 2 outputs)."""
+    produced = sorted(
+        p.relative_to(finished_run / "fits").as_posix()
+        for p in (finished_run / "fits").rglob("*")
+        if p.is_file()
+    )
+    assert produced == PRODUCTS
+    assert {
+        "coefficients.json",
+        "cases.csv",
+        "regression_table.md",
+        "figures/fig8_lift_moment_surfaces.pdf",
+    } <= set(produced)
+
+
+def test_committed_fits_are_what_the_pipeline_produces(finished_run):
+    """fits/ in the repository is exactly the output of the pipeline on cfd_exports/.
+
+    Byte for byte when this machine has the library versions recorded in the committed
+    coefficients.json; otherwise the data products must agree to 1e-9 and figures are not
+    compared (their pixels depend on the matplotlib and FreeType versions).
+    """
+    recorded = json.loads((ROOT / "fits/coefficients.json").read_text())["provenance"]["packages"]
+    same_versions = all(metadata.version(p) == v for p, v in recorded.items())
+    for product in PRODUCTS if same_versions else DATA_PRODUCTS:
+        committed, produced = ROOT / "fits" / product, finished_run / "fits" / product
+        if same_versions:
+            assert committed.read_bytes() == produced.read_bytes(), product
+        elif product.endswith(".csv") and product != "regression_table.csv":
+            pd.testing.assert_frame_equal(pd.read_csv(committed), pd.read_csv(produced), rtol=1e-9)
+    if not same_versions:
+        pytest.skip(f"library versions differ from the committed run's {recorded}")
+
+
+def test_nothing_to_do_after_a_run(finished_run):
+    """Unchanged inputs: a second invocation plans no job."""
+    assert _planned_jobs(finished_run) == []
+
+
+def test_second_run_changes_no_byte(finished_run, tmp_path):
+    """Rerunning every step from the same inputs rewrites identical bytes (determinism)."""
+    before = _hashes(finished_run)
+    result = snakemake(finished_run, "--forceall")
+    assert result.returncode == 0, result.stderr[-3000:]
+    assert _hashes(finished_run) == before
+
+
+def test_changed_export_reruns_only_its_chain(finished_run, tmp_path):
+    """Editing one export reruns that case's reduction and the aggregate steps, nothing else."""
+    directory = tmp_path / "w"
+    shutil.copytree(finished_run, directory, symlinks=True)
+    export = directory / "cfd_exports" / "alpha2.5_mach0.4.frp"
+    export.write_text(export.read_text() + "\n")
+    assert _planned_jobs(directory) == sorted(
+        ["all", "figures", "fit", "publish", "reduce_case:alpha2.5_mach0.4.frp"]
+    )
+
+
+def test_changed_manifest_row_reruns_only_that_case(finished_run, tmp_path):
+    directory = tmp_path / "w"
+    shutil.copytree(finished_run, directory, symlinks=True)
+    manifest = directory / "cfd_exports" / "cases.csv"
+    manifest.write_text(
+        manifest.read_text().replace("alpha5_mach0.7.frp,5,0.7", "alpha5_mach0.7.frp,5,0.7,90000")
+    )
+    manifest.write_text(
+        manifest.read_text().replace("file,alpha_deg,mach", "file,alpha_deg,mach,pressure_pa")
+    )
+    assert _planned_jobs(directory) == sorted(
+        ["all", "figures", "fit", "publish", "reduce_case:alpha5_mach0.7.frp"]
+    )
+
+
+def test_same_value_in_other_units_reruns_nothing(finished_run, tmp_path):
+    """72 in² is 0.5 ft²: the params are compared in SI, so nothing is stale."""
+    directory = tmp_path / "w"
+    shutil.copytree(finished_run, directory, symlinks=True)
+    config = directory / "config.yaml"
+    config.write_text(config.read_text().replace("area: 0.5 ft^2", "area: 72 in^2"))
+    assert [j for j in _planned_jobs(directory) if j.startswith("reduce_case:")] == []
+
+
+def test_changed_reference_value_reruns_every_case(finished_run, tmp_path):
+    directory = tmp_path / "w"
+    shutil.copytree(finished_run, directory, symlinks=True)
+    config = directory / "config.yaml"
+    config.write_text(config.read_text().replace("area: 0.5 ft^2", "area: 0.6 ft^2"))
+    jobs = _planned_jobs(directory)
+    assert len([j for j in jobs if j.startswith("reduce_case:")]) == 18
+    assert {"fit", "figures", "publish"} <= set(jobs)
+
+
+@pytest.mark.parametrize(
+    ("spoil", "expected"),
+    [
+        (lambda text: text.replace("Net ", "Nett ", 1), r"alpha2\.5_mach0\.4\.frp, line 14: "),
+        (
+            lambda text: (
+                text.replace("-12.", "nan ", 1)
+                if "-12." in text
+                else re.sub(r"(?m)^(nose_tip\s+)\(\S+", r"\1(nan", text, count=1)
+            ),
+            "not a finite number",
+        ),
+        (lambda text: text[: len(text) // 3], "truncated"),
+        (lambda text: "just some notes\n", "no force table"),
+    ],
+    ids=["missing-net-row", "nan", "truncated", "no-tables"],
+)
+def test_bad_export_fails_clearly_and_keeps_fits(finished_run, tmp_path, spoil, expected):
+    """A spoiled export stops the run with a message naming the file, and fits/ is untouched."""
+    directory = tmp_path / "w"
+    shutil.copytree(finished_run, directory, symlinks=True)
+    before = _hashes(directory)
+    export = directory / "cfd_exports" / "alpha2.5_mach0.4.frp"
+    export.write_text(spoil(export.read_text()))
+    result = snakemake(directory)
+    assert result.returncode != 0
+    assert re.search(expected, result.stderr), result.stderr[-3000:]
+    assert "alpha2.5_mach0.4.frp" in result.stderr
+    assert _hashes(directory) == before
+
+
+@pytest.mark.parametrize(
+    ("edit", "expected"),
+    [
+        (("gamma: 1.4", "gama: 1.4"), "'gama' was unexpected"),
+        (("length: 0.5 ft ", "length: 0.5 ft^2 "), "reference.length: '0.5 ft^2' is not a length"),
+        (("pressure: 101325 Pa", "pressure: 101325"), "freestream.pressure"),
+    ],
+    ids=["unknown-key", "wrong-dimension", "no-unit"],
+)
+def test_bad_config_fails_before_any_job(finished_run, tmp_path, edit, expected):
+    directory = tmp_path / "w"
+    shutil.copytree(finished_run, directory, symlinks=True)
+    before = _hashes(directory)
+    config = directory / "config.yaml"
+    config.write_text(config.read_text().replace(*edit))
+    result = snakemake(directory)
+    assert result.returncode != 0
+    assert expected in result.stderr, result.stderr[-3000:]
+    assert _hashes(directory) == before
+
+
+def test_manifest_row_with_missing_file_fails_with_its_line(finished_run, tmp_path):
+    directory = tmp_path / "w"
+    shutil.copytree(finished_run, directory, symlinks=True)
+    manifest = directory / "cfd_exports" / "cases.csv"
+    manifest.write_text(manifest.read_text() + "alpha7_mach0.7.frp,7,0.7\n")
+    result = snakemake(directory, "--dry-run")
+    assert result.returncode != 0
+    output = result.stdout + result.stderr  # a dry run prints its errors on stdout
+    assert "cases.csv, line 20: file 'alpha7_mach0.7.frp' does not exist" in output
+
+
+def test_report_builds(finished_run, tmp_path):
+    """`snakemake --report` gathers the figures and tables into one HTML file."""
+    directory = tmp_path / "w"
+    shutil.copytree(finished_run, directory, symlinks=True)
+    result = snakemake(directory, "--report", "report.html")
+    assert result.returncode == 0, result.stderr[-3000:]
+    html = (directory / "report.html").read_text()
+    assert "fig5_lift_vs_mach.png" in html and "coefficients.json" in html
+
+
+def test_lint_reports_only_the_conda_notice(tmp_path):
+    """`snakemake --lint` finds nothing but the missing per-rule conda environments."""
+    directory = copy_workflow(tmp_path)
+    result = snakemake(directory, "--lint")
+    lints = re.findall(r"^\s+\* (.+?):?$", result.stdout + result.stderr, flags=re.M)
+    assert lints, "the linter printed nothing: has its output format changed?"
+    assert set(lints) == {"Specify a conda environment or container for each rule."}

@@ -35,6 +35,14 @@ def _planned_jobs(directory: Path) -> list[str]:
     return sorted(jobs)
 
 
+@pytest.fixture
+def run_copy(finished_run, tmp_path) -> Path:
+    """A private copy of the finished run (inputs, products and Snakemake's metadata)."""
+    directory = tmp_path / "w"
+    shutil.copytree(finished_run, directory, symlinks=True)
+    return directory
+
+
 def _hashes(directory: Path) -> dict[str, bytes]:
     return {p: (directory / "fits" / p).read_bytes() for p in PRODUCTS}
 
@@ -79,18 +87,17 @@ def test_nothing_to_do_after_a_run(finished_run):
     assert _planned_jobs(finished_run) == []
 
 
-def test_second_run_changes_no_byte(finished_run, tmp_path):
+def test_second_run_changes_no_byte(run_copy):
     """Rerunning every step from the same inputs rewrites identical bytes (determinism)."""
-    before = _hashes(finished_run)
-    result = snakemake(finished_run, "--forceall")
+    before = _hashes(run_copy)
+    result = snakemake(run_copy, "--forceall")
     assert result.returncode == 0, result.stderr[-3000:]
-    assert _hashes(finished_run) == before
+    assert _hashes(run_copy) == before
 
 
-def test_changed_export_reruns_only_its_chain(finished_run, tmp_path):
+def test_changed_export_reruns_only_its_chain(run_copy):
     """Editing one export reruns that case's reduction and the aggregate steps, nothing else."""
-    directory = tmp_path / "w"
-    shutil.copytree(finished_run, directory, symlinks=True)
+    directory = run_copy
     export = directory / "cfd_exports" / "alpha2.5_mach0.4.frp"
     export.write_text(export.read_text() + "\n")
     assert _planned_jobs(directory) == sorted(
@@ -98,9 +105,8 @@ def test_changed_export_reruns_only_its_chain(finished_run, tmp_path):
     )
 
 
-def test_changed_manifest_row_reruns_only_that_case(finished_run, tmp_path):
-    directory = tmp_path / "w"
-    shutil.copytree(finished_run, directory, symlinks=True)
+def test_changed_manifest_row_reruns_only_that_case(run_copy):
+    directory = run_copy
     manifest = directory / "cfd_exports" / "cases.csv"
     manifest.write_text(
         manifest.read_text().replace("alpha5_mach0.7.frp,5,0.7", "alpha5_mach0.7.frp,5,0.7,90000")
@@ -113,18 +119,16 @@ def test_changed_manifest_row_reruns_only_that_case(finished_run, tmp_path):
     )
 
 
-def test_same_value_in_other_units_reruns_nothing(finished_run, tmp_path):
+def test_same_value_in_other_units_reruns_nothing(run_copy):
     """72 in² is 0.5 ft²: the params are compared in SI, so nothing is stale."""
-    directory = tmp_path / "w"
-    shutil.copytree(finished_run, directory, symlinks=True)
+    directory = run_copy
     config = directory / "config.yaml"
     config.write_text(config.read_text().replace("area: 0.5 ft^2", "area: 72 in^2"))
     assert [j for j in _planned_jobs(directory) if j.startswith("reduce_case:")] == []
 
 
-def test_changed_reference_value_reruns_every_case(finished_run, tmp_path):
-    directory = tmp_path / "w"
-    shutil.copytree(finished_run, directory, symlinks=True)
+def test_changed_reference_value_reruns_every_case(run_copy):
+    directory = run_copy
     config = directory / "config.yaml"
     config.write_text(config.read_text().replace("area: 0.5 ft^2", "area: 0.6 ft^2"))
     jobs = _planned_jobs(directory)
@@ -149,10 +153,9 @@ def test_changed_reference_value_reruns_every_case(finished_run, tmp_path):
     ],
     ids=["missing-net-row", "nan", "truncated", "no-tables"],
 )
-def test_bad_export_fails_clearly_and_keeps_fits(finished_run, tmp_path, spoil, expected):
+def test_bad_export_fails_clearly_and_keeps_fits(run_copy, spoil, expected):
     """A spoiled export stops the run with a message naming the file, and fits/ is untouched."""
-    directory = tmp_path / "w"
-    shutil.copytree(finished_run, directory, symlinks=True)
+    directory = run_copy
     before = _hashes(directory)
     export = directory / "cfd_exports" / "alpha2.5_mach0.4.frp"
     export.write_text(spoil(export.read_text()))
@@ -172,9 +175,8 @@ def test_bad_export_fails_clearly_and_keeps_fits(finished_run, tmp_path, spoil, 
     ],
     ids=["unknown-key", "wrong-dimension", "no-unit"],
 )
-def test_bad_config_fails_before_any_job(finished_run, tmp_path, edit, expected):
-    directory = tmp_path / "w"
-    shutil.copytree(finished_run, directory, symlinks=True)
+def test_bad_config_fails_before_any_job(run_copy, edit, expected):
+    directory = run_copy
     before = _hashes(directory)
     config = directory / "config.yaml"
     config.write_text(config.read_text().replace(*edit))
@@ -184,9 +186,8 @@ def test_bad_config_fails_before_any_job(finished_run, tmp_path, edit, expected)
     assert _hashes(directory) == before
 
 
-def test_manifest_row_with_missing_file_fails_with_its_line(finished_run, tmp_path):
-    directory = tmp_path / "w"
-    shutil.copytree(finished_run, directory, symlinks=True)
+def test_manifest_row_with_missing_file_fails_with_its_line(run_copy):
+    directory = run_copy
     manifest = directory / "cfd_exports" / "cases.csv"
     manifest.write_text(manifest.read_text() + "alpha7_mach0.7.frp,7,0.7\n")
     result = snakemake(directory, "--dry-run")
@@ -195,10 +196,9 @@ def test_manifest_row_with_missing_file_fails_with_its_line(finished_run, tmp_pa
     assert "cases.csv, line 20: file 'alpha7_mach0.7.frp' does not exist" in output
 
 
-def test_report_builds(finished_run, tmp_path):
+def test_report_builds(run_copy):
     """`snakemake --report` gathers the figures and tables into one HTML file."""
-    directory = tmp_path / "w"
-    shutil.copytree(finished_run, directory, symlinks=True)
+    directory = run_copy
     result = snakemake(directory, "--report", "report.html")
     assert result.returncode == 0, result.stderr[-3000:]
     html = (directory / "report.html").read_text()

@@ -30,8 +30,7 @@ from .units import fluent_label_units
 
 Vector = tuple[float, float, float]
 
-_NUMBER = r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?"
-_NUMBER_RE = re.compile(rf"^{_NUMBER}$")
+_NUMBER_RE = re.compile(r"^[+-]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)?$")
 _TRIPLE = r"\(([^()]*)\)"
 _TITLES = (
     ("force", "vector", re.compile(r"^Forces$")),
@@ -71,17 +70,25 @@ class Block:
 
 def read_blocks(path: str | Path) -> list[Block]:
     """Every force and moment table in the file at `path`, in file order."""
-    data = Path(path).read_bytes()
+    return parse_blocks(_decode(Path(path).read_bytes()), str(path))
+
+
+def _decode(data: bytes) -> str:
+    """Text of a file: UTF-16 if it has that byte-order mark (a PowerShell redirect), else
+    UTF-8 with or without a BOM, else Latin-1 (Windows zone names; every byte decodes)."""
+    if data.startswith((b"\xff\xfe", b"\xfe\xff")):
+        return data.decode("utf-16")
     try:
-        text = data.decode("utf-8")
+        return data.decode("utf-8-sig")
     except UnicodeDecodeError:
-        text = data.decode("latin-1")  # Windows zone names; every byte decodes
-    return parse_blocks(text, str(path))
+        return data.decode("latin-1")
 
 
 def parse_blocks(text: str, path: str = "<text>") -> list[Block]:
     """Every force and moment table in `text`; `path` names the source in errors."""
-    lines = [line.rstrip() for line in re.split(r"\r\n|\r|\n", text)]
+    lines = [line.rstrip() for line in re.split(r"\r\n|\r|\n", text.removeprefix("\ufeff"))]
+    if lines[-1] == "":
+        lines.pop()  # the final newline ends the last line; it starts no new one
     blocks = []
     index = 0
     last = max((i for i, line in enumerate(lines) if line.strip()), default=0)
@@ -112,8 +119,9 @@ def _parse_table(
     """
     kind, form, match = title
 
-    def fail(message: str, index: int) -> FluentParseError:
-        if index >= last and "truncated" not in message:
+    def fail(message: str, index: int, missing: bool = False) -> FluentParseError:
+        """The error at line `index`; `missing`: a part of the table is absent there."""
+        if missing and index >= last and "truncated" not in message:
             message += "; the file ends here, so it is probably truncated (write or copy it again)"
         return FluentParseError(message, path, index + 1)
 
@@ -126,6 +134,7 @@ def _parse_table(
             "header on the next line; the table is cut or altered. Write the report again "
             "from Fluent (Reports > Forces > Write).",
             min(header_index, len(lines) - 1),
+            missing=True,
         )
     unit_label = header.group(2).strip()
     try:
@@ -144,6 +153,7 @@ def _parse_table(
             "expected the column header 'Zone  Pressure  Viscous  Total  Pressure  Viscous  "
             "Total'; the table is cut or altered",
             min(columns_index, len(lines) - 1),
+            missing=True,
         )
     index = columns_index + 1
     while index < len(lines) and not _RULE.match(lines[index]):
@@ -161,11 +171,17 @@ def _parse_table(
     net_index = index + 1
     if net_index >= len(lines) or not lines[net_index].startswith("Net "):
         raise fail(
-            "the table has no 'Net' row after its '-----' rule", min(net_index, len(lines) - 1)
+            "the table has no 'Net' row after its '-----' rule",
+            min(net_index, len(lines) - 1),
+            missing=True,
         )
     _, cells = _parse_row(lines[net_index], form, lambda m: fail(m, net_index))
     scale = force_scale * (length_scale if kind == "moment" else 1.0)
     total = tuple(value * scale for value in cells[_TOTAL_COLUMN])
+    if not all(map(math.isfinite, total)):
+        raise fail(
+            f"the Net total {cells[_TOTAL_COLUMN]} is not finite in SI units (overflow)", net_index
+        )
     groups = match.groups()
     title_vector = lambda text: _parse_triple(text, lambda m: fail(m, start))  # noqa: E731
     if kind == "force":

@@ -107,7 +107,7 @@ def in_plane_force(blocks: list[Block], frame_freestream, frame_lift) -> tuple[n
             values.append(block.total[0])
     matrix, rhs = np.array(rows), np.array(values)
     solution, *_ = np.linalg.lstsq(matrix, rhs, rcond=None)
-    _, singular, vt = np.linalg.svd(matrix)
+    _, singular, vt = np.linalg.svd(matrix, full_matrices=False)
     basis = vt[singular > 1e-9 * singular.max()]
     plane = [np.asarray(frame_freestream, float), np.asarray(frame_lift, float)]
     for name, e in zip(("drag at α = 0", "lift at α = 0"), plane, strict=True):
@@ -128,7 +128,7 @@ def pitching_moment(
 ) -> tuple[float, list]:
     """Moment about `pitch_axis` through `center` [N·m] (step 4), from every usable table."""
     tables = [b for b in blocks if b.kind == "moment"]
-    estimates, used = [], []
+    estimates, magnitudes, used = [], [], []
     for block in tables:
         if block.form == "vector":
             about_axis = float(np.dot(block.total, pitch_axis))
@@ -138,8 +138,9 @@ def pitching_moment(
             if abs(abs(alignment) - 1) > _AXIS_TOLERANCE:
                 continue
             about_axis = math.copysign(1.0, alignment) * block.total[0]
-        offset = np.asarray(block.center) - center
-        estimates.append(about_axis + float(np.cross(offset, force) @ pitch_axis))
+        transfer = float(np.cross(np.asarray(block.center) - center, force) @ pitch_axis)
+        estimates.append(about_axis + transfer)
+        magnitudes.extend((about_axis, transfer))
         used.append(block)
     if not used:
         axes = ", ".join(_describe(b) for b in tables) or "no moment table at all"
@@ -148,7 +149,9 @@ def pitching_moment(
             f"found {axes}. Export 'Moments' with that axis, or the global moment table"
         )
     values = np.array(estimates)
-    _check_consistent(values - values.mean(), values, used, "moment")
+    # the tables print their moments about their own centres, so their rounding scales with
+    # those moments and the transfer terms, not with the (possibly small) moment about P
+    _check_consistent(values - values.mean(), np.array(magnitudes), used, "moment")
     return float(values.mean()), used
 
 

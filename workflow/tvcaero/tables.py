@@ -13,7 +13,14 @@ from typing import Any
 COLUMNS = ("CL", "CD", "CM")
 _LATEX_NAMES = {"CL": "$C_L$", "CD": "$C_D$", "CM": "$C_M$"}
 _PARAMETERS = ("A", "B", "C", "D")
-_SIGNIFICANT = 5  # as Table 2 prints them
+
+
+def _table_number(value: float) -> str:
+    """A parameter as Table 2 prints them: 5 decimals (0.01383, 0.00030), or 5 significant
+    digits from 1 up (2.7509); scientific notation below 1e-5, where decimals would hide it."""
+    if abs(value) >= 1:
+        return f"{value:#.5g}"
+    return f"{value:.5f}" if abs(value) >= 1e-5 else f"{value:.4e}"
 
 
 def regression_rows(document: dict[str, Any]) -> list[tuple[str, list[str]]]:
@@ -24,7 +31,7 @@ def regression_rows(document: dict[str, Any]) -> list[tuple[str, list[str]]]:
         cells = []
         for name in COLUMNS:
             parameter = coefficients[name]["parameters"].get(p)
-            cells.append("-" if parameter is None else f"{parameter['value']:.{_SIGNIFICANT}g}")
+            cells.append("-" if parameter is None else _table_number(parameter["value"]))
         rows.append((p, cells))
     rows.append(("MRE (%)", [f"{coefficients[n]['mre_percent']:.3f}" for n in COLUMNS]))
     rows.append(
@@ -43,7 +50,7 @@ def _note(document: dict[str, Any]) -> str:
     return (
         "MRE: mean of |fit - CFD| / |CFD| over the cases; "
         + "; ".join(excluded)
-        + ". Alpha in degrees; parameters to 5 significant digits (full precision in "
+        + ". Alpha in degrees; parameters rounded as in the paper's Table 2 (full precision in "
         "coefficients.json)."
     )
 

@@ -7,6 +7,7 @@ floats. Fluent prints its own unit labels (``Forces (n)``, ``Moments (n-m)``, ``
 
 from __future__ import annotations
 
+import re
 from functools import cache
 
 import pint
@@ -81,6 +82,7 @@ def _example(kind: str) -> str:
     }.get(kind, SI_UNITS[kind])
 
 
+_FLUENT_LABEL = re.compile(r"^[A-Za-z]+(?:-[A-Za-z]+)?$", re.ASCII)
 #: Fluent's lowercase unit spellings (Fluent 15 prints ``(n)`` and ``(n-m)``).
 _FLUENT_ALIASES = {
     "n": "N",
@@ -104,9 +106,9 @@ def fluent_label_units(label: str) -> tuple[float, float]:
     (4.448…, 0.3048). A force label has no length part and gets 1 for it. Raises
     :class:`ValueError` for a label it cannot read.
     """
-    parts = label.strip().split("-")
-    if len(parts) not in (1, 2) or not all(parts):
+    if not _FLUENT_LABEL.match(label.strip()):
         raise ValueError(f"unit label {label!r} is neither 'force' nor 'force-length'")
+    parts = label.strip().split("-")
     ureg = registry()
     force_unit = _FLUENT_ALIASES.get(parts[0].lower(), parts[0])
     try:

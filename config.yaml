@@ -15,3 +15,15 @@ reference:
   area: 0.5 ft^2               # S_ref, combined planform area of two fins
   length: 0.5 ft               # d, reference body diameter
   moment_center: [5 ft, 0 ft, 0 ft]   # the point C_M is taken about (the CG with a full motor), in the export's coordinates
+geometry:                      # fin set and CG for the damping terms (paper Section IV)
+  fin_count: 4
+  root_chord: 8 in
+  tip_chord: 4 in
+  span: 6 in                         # s, one fin, root to tip
+  leading_edge_sweep_length: 4 in    # axial distance from the root leading edge to the tip leading edge
+  body_radius_at_fins: 3 in          # r_t
+  fin_trailing_edge_from_nose: 96 in # x_l
+  cg_from_nose: 60 in                # x_CG with a full motor (the point reference.moment_center names)
+damping:                       # choices the corrected formulas leave open
+  fin_count_factor: true       # lift slope of N/2 fins in the pitch plane (Eq 11 as printed is one fin)
+  body_interference: true      # times 1 + r_t/(s + r_t), which the paper omits

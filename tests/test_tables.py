@@ -9,9 +9,12 @@ decimals).
 from __future__ import annotations
 
 import pytest
+import yaml
 
+from conftest import ROOT
 from tvcaero import tables
-from tvcaero.export import coefficients_document, validate_coefficients
+from tvcaero.config import load_settings
+from tvcaero.export import coefficients_document, dynamic_block, validate_coefficients
 from tvcaero.fitting import FitResult
 from tvcaero.models import MODELS
 
@@ -68,7 +71,9 @@ def document():
     reference = {"area": 0.04645152, "length": 0.1524, "moment_center": [1.524, 0.0, 0.0]}
     text = {"area": "0.5 ft^2", "length": "0.5 ft", "moment_center": ["5 ft", "0 ft", "0 ft"]}
     fits = {name: _fit(name) for name in ("CL", "CD", "CM")}
-    doc = coefficients_document(fits, cases, reference, text, half_domain=True)
+    settings = load_settings(yaml.safe_load((ROOT / "config.yaml").read_text()))
+    dynamic = dynamic_block(settings.geometry, settings.geometry_text, settings.damping)
+    doc = coefficients_document(fits, cases, reference, text, half_domain=True, dynamic=dynamic)
     validate_coefficients(doc)
     return doc
 

@@ -14,6 +14,9 @@ rule fit:
         reference=SETTINGS.reduction_params()["reference"],
         reference_text=SETTINGS.reference_text,
         half_domain=SETTINGS.half_domain,
+        geometry=SETTINGS.geometry,
+        geometry_text=SETTINGS.geometry_text,
+        damping=SETTINGS.damping,
         tvcaero_version=TVCAERO_VERSION,  # a new release reruns the steps
     script:
         "../scripts/fit.py"

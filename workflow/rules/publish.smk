@@ -21,5 +21,11 @@ rule publish:
         [published_figure(file) for file in FIGURE_FILES],
     log:
         "build/logs/publish.log",
+    params:
+        # Any change of settings or version reruns publish, and with it every step whose
+        # output a failed run deleted: Snakemake does not rerun a step with a missing output
+        # for outputs downstream that already exist.
+        settings=repr(SETTINGS),
+        tvcaero_version=TVCAERO_VERSION,
     run:
         publish(input, output, log[0])

@@ -5,7 +5,7 @@ description: >-
   ("0.5 ft^2", "101325 Pa"); unknown keys are errors.
 type: object
 additionalProperties: false
-required: [exports, reference]
+required: [exports, reference, geometry]
 $defs:
   unit_vector:
     type: array
@@ -85,3 +85,58 @@ properties:
         items: {$ref: "#/$defs/quantity"}
         minItems: 3
         maxItems: 3
+  geometry:
+    type: object
+    description: >-
+      The fin set and mass properties the damping terms (paper Section IV, Eqs 7-14) are
+      computed from. Lengths are strings with units.
+    additionalProperties: false
+    required: [fin_count, root_chord, tip_chord, span, leading_edge_sweep_length,
+               body_radius_at_fins, fin_trailing_edge_from_nose, cg_from_nose]
+    properties:
+      fin_count:
+        type: integer
+        minimum: 1
+        description: N, the number of fins (equally spaced) [-].
+      root_chord:
+        $ref: "#/$defs/quantity"
+        description: c_r, fin root chord [length].
+      tip_chord:
+        $ref: "#/$defs/quantity"
+        description: c_t, fin tip chord [length]; 0 for a delta fin.
+      span:
+        $ref: "#/$defs/quantity"
+        description: s, span of one fin from root to tip [length].
+      leading_edge_sweep_length:
+        $ref: "#/$defs/quantity"
+        description: x_t, axial distance from the root leading edge to the tip leading edge [length].
+      body_radius_at_fins:
+        $ref: "#/$defs/quantity"
+        description: r_t, body-tube radius at the fins [length].
+      fin_trailing_edge_from_nose:
+        $ref: "#/$defs/quantity"
+        description: x_l, distance from the nose tip to the fins' root trailing edge [length].
+      cg_from_nose:
+        $ref: "#/$defs/quantity"
+        description: >-
+          x_CG with a full motor, from the nose tip [length]. It must be the point
+          reference.moment_center names: the static C_M is fitted about it, and the evaluator
+          transfers moments from it.
+  damping:
+    type: object
+    description: Choices the corrected damping formulas leave open (shared/reference/dynamic-formulas.md).
+    additionalProperties: false
+    default: {}
+    properties:
+      fin_count_factor:
+        type: boolean
+        default: true
+        description: >-
+          Multiply the single-fin lift slope (Eq 11) by N/2, the fins' worth that lift in the
+          pitch plane for N >= 3 equally spaced fins. The paper's Eq 11 as printed is one fin.
+      body_interference:
+        type: boolean
+        default: true
+        description: >-
+          Multiply the fin lift slope by the body-interference factor 1 + r_t/(s + r_t)
+          (Barrowman; OpenRocket techdoc Eq 3.56), which the paper omits.

@@ -11,4 +11,7 @@ run_logged(
     reference=sm.params.reference,
     reference_text=sm.params.reference_text,
     half_domain=sm.params.half_domain,
+    geometry=sm.params.geometry,
+    geometry_text=sm.params.geometry_text,
+    damping=sm.params.damping,
 )

@@ -10,15 +10,14 @@ from __future__ import annotations
 
 import copy
 from dataclasses import asdict, dataclass
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from .errors import ConfigError
+from .files import SCHEMA_DIR
 from .units import to_si
 
-SCHEMA_DIR = Path(__file__).resolve().parent.parent / "schemas"
 CONFIG_SCHEMA = SCHEMA_DIR / "config.schema.yaml"
 _UNIT_TOLERANCE = 1e-6
 
@@ -66,6 +65,9 @@ class Settings:
     freestream: Freestream
     reference: Reference
     reference_text: dict[str, Any]
+    geometry: dict[str, Any]
+    geometry_text: dict[str, Any]
+    damping: dict[str, bool]
 
     def reduction_params(self) -> dict[str, Any]:
         """The values the per-case reduction needs, as plain data for Snakemake ``params:``."""
@@ -143,7 +145,44 @@ def load_settings(config: dict[str, Any]) -> Settings:
             "length": reference["length"],
             "moment_center": list(center),
         },
+        geometry=_geometry(config["geometry"], config["damping"]),
+        geometry_text=dict(config["geometry"]),
+        damping=dict(config["damping"]),
     )
+
+
+#: Geometry lengths and whether each may be zero.
+_GEOMETRY_LENGTHS = {
+    "root_chord": False,
+    "tip_chord": True,
+    "span": False,
+    "leading_edge_sweep_length": True,
+    "body_radius_at_fins": False,
+    "fin_trailing_edge_from_nose": False,
+    "cg_from_nose": False,
+}
+
+
+def _geometry(geometry: dict[str, Any], damping: dict[str, bool]) -> dict[str, Any]:
+    """The geometry section in SI [m], checked for lengths a fin set can have."""
+    values: dict[str, Any] = {"fin_count": geometry["fin_count"]}
+    for key, may_be_zero in _GEOMETRY_LENGTHS.items():
+        where = f"geometry.{key}"
+        values[key] = to_si(geometry[key], "length", where)
+        if values[key] < 0 or (values[key] == 0 and not may_be_zero):
+            raise ConfigError(f"{where}: {geometry[key]!r} must be positive")
+    if values["fin_trailing_edge_from_nose"] < values["root_chord"]:
+        raise ConfigError(
+            "geometry.fin_trailing_edge_from_nose must be at least the root chord: the fin's "
+            "root leading edge would be ahead of the nose tip"
+        )
+    if damping["fin_count_factor"] and values["fin_count"] < 3:
+        raise ConfigError(
+            f"geometry.fin_count = {values['fin_count']}: the N/2 rule of damping.fin_count_factor "
+            "holds for 3 or more equally spaced fins; set damping.fin_count_factor: false and "
+            "check the slope for your layout"
+        )
+    return values
 
 
 def _positive(text: object, kind: str, where: str) -> float:

@@ -14,7 +14,6 @@ Export frame: x from the nose tip aft (the freestream direction at α = 0), z up
 
 from __future__ import annotations
 
-import argparse
 import csv
 import math
 from collections.abc import Sequence
@@ -183,19 +182,3 @@ def write_example(
         writer.writerow(["file", "alpha_deg", "mach"])
         writer.writerows([c.file, f"{c.alpha_deg:g}", f"{c.mach:g}"] for c in cases)
     return [*written, manifest]
-
-
-def main(argv: Sequence[str] | None = None) -> None:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("directory", nargs="?", default="cfd_exports")
-    parser.add_argument(
-        "--alphas", type=float, nargs="+", default=ALPHAS_DEG, help="angles of attack [deg]"
-    )
-    parser.add_argument("--machs", type=float, nargs="+", default=MACHS, help="Mach numbers")
-    args = parser.parse_args(argv)
-    for path in write_example(args.directory, args.alphas, args.machs):
-        print(path)
-
-
-if __name__ == "__main__":
-    main()

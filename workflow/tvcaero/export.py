@@ -11,14 +11,16 @@ from __future__ import annotations
 import json
 from importlib import metadata
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-from .config import SCHEMA_DIR
 from .errors import CoefficientsFileError
-from .fitting import FitResult
+from .files import SCHEMA_DIR
 from .models import MODELS
 
-SCHEMA_VERSION = "1.0.0"
+if TYPE_CHECKING:  # the evaluator imports this module: keep lmfit out of its imports
+    from .fitting import FitResult
+
+SCHEMA_VERSION = "1.1.0"
 COEFFICIENTS_SCHEMA = SCHEMA_DIR / "coefficients.schema.json"
 
 #: The libraries whose versions can change the products' bytes (fits, tables, figures).
@@ -48,8 +50,10 @@ def coefficients_document(
     reference: dict[str, Any],
     reference_text: dict[str, Any],
     half_domain: bool,
+    dynamic: dict[str, Any],
 ) -> dict[str, Any]:
-    """The coefficients document for `fits`, fitted to `cases` (the per-case records)."""
+    """The coefficients document for `fits`, fitted to `cases` (the per-case records), with
+    the damping block `dynamic` (:func:`dynamic_block`)."""
     alphas = [c["alpha_deg"] for c in cases]
     machs = [c["mach"] for c in cases]
     return {
@@ -83,6 +87,7 @@ def coefficients_document(
                 "frame": "the CFD export's coordinates",
             },
         },
+        "dynamic": dynamic,
         "conventions": CONVENTIONS,
         "validity": {
             "alpha_deg": {"min": min(alphas), "max": max(alphas)},
@@ -99,6 +104,94 @@ def coefficients_document(
             ],
         },
     }
+
+
+DAMPING_FORMULAS = {
+    "CN_alpha_fins": (
+        "2*pi*(s**2/S_ref) / (1 + sqrt(1 + ((1 - mach**2) * (s**2/(A_fin*cos(sweep_mid_chord)))**2)"
+        "))  [1/rad]; times N/2 if options.fin_count_factor; times 1 + r_t/(s + r_t) if "
+        "options.body_interference (corrected paper Eq 11)"
+    ),
+    "x_AC": "x_l - c_r + y_bar*x_t/s + c_bar/4 - x_cg  [m] (corrected paper Eq 9)",
+    "alpha_q": "atan(q*x_AC/V)  [rad], q in rad/s, V in m/s (paper Eq 10)",
+    "CL_q": "CN_alpha_fins * alpha_q (paper Eq 12)",
+    "CM_q": "(x_AC/d) * CL_q; positive (restoring) for a nose-up q (paper Eq 13)",
+    "Cl_p": (
+        "-(2*pi/sqrt(1 - mach**2)) * N * p * roll_damping_sum / (S_ref*d*V); opposes p "
+        "(corrected paper Eq 14, referenced to S_ref*d: half the paper's (S_ref/2)*d value)"
+    ),
+    "totals": "CL_total = CL + CL_q; CD_total = CD; CM_total = CM + CM_q; Cl_total = Cl_p "
+    "(paper Eqs 1a-1d)",
+}
+
+
+def dynamic_block(
+    geometry: dict[str, Any], geometry_text: dict[str, Any], options: dict[str, bool]
+) -> dict[str, Any]:
+    """The damping inputs: fin geometry [m], options, derived constants and formulas, so that a
+    consumer needs nothing but the JSON to evaluate Eqs 7–14."""
+    from math import degrees
+
+    from . import damping
+
+    fin = fin_geometry(geometry)
+    derived = {
+        "taper_ratio": {"value": fin.taper_ratio, "unit": "1", "symbol": "lambda"},
+        "fin_area": {"value": fin.fin_area, "unit": "m^2", "symbol": "A_fin"},
+        "mac_spanwise_position": {
+            "value": damping.mac_spanwise_position(fin.span, fin.taper_ratio),
+            "unit": "m",
+            "symbol": "y_bar",
+        },
+        "mean_aerodynamic_chord": {
+            "value": damping.mean_aerodynamic_chord(fin.root_chord, fin.taper_ratio),
+            "unit": "m",
+            "symbol": "c_bar",
+        },
+        "aerodynamic_center_arm": {
+            "value": damping.aerodynamic_center_arm(fin, geometry["cg_from_nose"]),
+            "unit": "m",
+            "symbol": "x_AC",
+            "note": "from the CG at cg_from_nose aft to the fins' aerodynamic centre",
+        },
+        "mid_chord_sweep": {
+            "value": degrees(damping.mid_chord_sweep(fin)),
+            "unit": "deg",
+            "symbol": "sweep_mid_chord",
+        },
+        "roll_damping_sum": {
+            "value": damping.roll_damping_sum(fin),
+            "unit": "m^4",
+            "symbol": "roll_damping_sum",
+        },
+    }
+    lengths = {
+        key: {"value": geometry[key], "unit": "m", "as_configured": geometry_text[key]}
+        for key in geometry
+        if key != "fin_count"
+    }
+    return {
+        "geometry": {"fin_count": geometry["fin_count"], **lengths},
+        "options": dict(options),
+        "derived": derived,
+        "formulas": DAMPING_FORMULAS,
+        "reference": "every coefficient uses reference.area (S_ref) and reference.length (d)",
+    }
+
+
+def fin_geometry(geometry: dict[str, Any]):
+    """The :class:`~tvcaero.damping.FinGeometry` of a geometry mapping in SI."""
+    from .damping import FinGeometry
+
+    return FinGeometry(
+        fin_count=int(geometry["fin_count"]),
+        root_chord=geometry["root_chord"],
+        tip_chord=geometry["tip_chord"],
+        span=geometry["span"],
+        leading_edge_sweep_length=geometry["leading_edge_sweep_length"],
+        body_radius_at_fins=geometry["body_radius_at_fins"],
+        fin_trailing_edge_from_nose=geometry["fin_trailing_edge_from_nose"],
+    )
 
 
 def _coefficient(fit: FitResult) -> dict[str, Any]:

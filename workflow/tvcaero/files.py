@@ -9,6 +9,9 @@ import tempfile
 from pathlib import Path
 from typing import Any
 
+#: The published JSON schemas (workflow/schemas/).
+SCHEMA_DIR = Path(__file__).resolve().parent.parent / "schemas"
+
 
 def write_atomic(path: str | Path, data: str | bytes) -> None:
     """Write `data` to `path` through a temporary file in the same folder, so that a reader (or

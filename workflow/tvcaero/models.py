@@ -1,17 +1,16 @@
-"""The static regression models of the paper (Section III.F), as plain NumPy functions.
+"""The static regression models of the paper (Section III.F), as plain functions.
 
 α is in degrees and M is the freestream Mach number (0 ≤ M < 1). The keyword names are the
 fitted parameters, so :class:`lmfit.Model` reads them from the signatures (as lmfit's own
-lineshapes do). The paper fits α ≥ 0 only; for negative α the models are extended by the
-rocket's symmetry: C_L and C_M are odd in α, C_D is even (|α| in Eq 4 and in the C term of
-Eq 6).
+lineshapes do). They use only operators and ``abs``, so the same code evaluates Python floats
+at full speed (the evaluator's scalar path) and NumPy arrays. The paper fits α ≥ 0 only; for
+negative α the models are extended by the rocket's symmetry: C_L and C_M are odd in α, C_D is
+even (|α| in Eq 4 and in the C term of Eq 6).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-
-import numpy as np
 
 
 def lift_coefficient(alpha, mach, A, B):
@@ -19,12 +18,12 @@ def lift_coefficient(alpha, mach, A, B):
 
     C_L = A·α / (B + √(1 − M²)); A [1/deg], B [-].
     """
-    return A * alpha / (B + np.sqrt(1.0 - mach**2))
+    return A * alpha / (B + (1.0 - mach**2) ** 0.5)
 
 
 def drag_coefficient(alpha, A, B):
     """C_D, paper Eq (4): linear in |α| and independent of Mach. A [1/deg], B [-]."""
-    return A * np.abs(alpha) + B
+    return A * abs(alpha) + B
 
 
 def moment_coefficient(alpha, mach, A, B, C, D):
@@ -32,7 +31,7 @@ def moment_coefficient(alpha, mach, A, B, C, D):
 
     A [1/deg], B [-], C [1/deg²], D [1/deg]. The paper prints C·α; |α| keeps C_M odd.
     """
-    return alpha * (A / (B + np.sqrt(1.0 - mach**2)) + C * np.abs(alpha) + D)
+    return alpha * (A / (B + (1.0 - mach**2) ** 0.5) + C * abs(alpha) + D)
 
 
 @dataclass(frozen=True)

@@ -50,15 +50,18 @@ def fit_step(
     reference: dict,
     reference_text: dict,
     half_domain: bool,
+    geometry: dict,
+    geometry_text: dict,
+    damping: dict,
 ) -> None:
-    """Fit the models to every case and write the coefficients file, the case table and the
-    regression tables."""
+    """Fit the models to every case and write the coefficients file (with the damping inputs
+    `geometry` [m] and options `damping`), the case table and the regression tables."""
     import json
 
     import pandas as pd
 
     from . import tables
-    from .export import coefficients_document, validate_coefficients
+    from .export import coefficients_document, dynamic_block, validate_coefficients
     from .fitting import fit_coefficient
     from .models import MODELS
 
@@ -71,7 +74,8 @@ def fit_step(
     }
     for fit in fits.values():
         log.info("%s: %s, MRE %.3f %%", fit.name, fit.values, fit.mre_percent)
-    document = coefficients_document(fits, records, reference, reference_text, half_domain)
+    dynamic = dynamic_block(geometry, geometry_text, damping)
+    document = coefficients_document(fits, records, reference, reference_text, half_domain, dynamic)
     validate_coefficients(document)
     write_atomic(coefficients, dumps_json(document))
     write_atomic(cases, case_table(frame).to_csv(index=False, lineterminator="\n"))

@@ -36,6 +36,12 @@ CONVENTIONS = {
         "Standard body-axis consumers (RocketPy, JSBSim, DATCOM: Cm positive nose up) use -CM"
     ),
     "normalisation": "CL = L/(q S_ref), CD = D/(q S_ref), CM = M/(q S_ref d), q = 0.5 gamma p M^2",
+    "rates": (
+        "pitch rate q and roll rate p in rad/s; CM_q is positive (restoring) for a positive "
+        "(nose-up) q; the roll-damping term Cl_p has the sign opposite to p (the rolling moment "
+        "opposes the roll, whichever roll direction p counts as positive). The rate terms use "
+        "the same S_ref and d as the static coefficients"
+    ),
     "negative_alpha": (
         "the fits use alpha >= 0; for negative alpha the models are extended by symmetry: "
         "CL and CM are odd in alpha, CD is even (its formula uses abs(alpha), and the C term of "

@@ -13,12 +13,12 @@ from importlib import metadata
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from .errors import CoefficientsFileError
-from .files import SCHEMA_DIR
-from .models import MODELS
+from ..errors import CoefficientsFileError
+from ..files import SCHEMA_DIR
+from ..models import MODELS
 
 if TYPE_CHECKING:  # the evaluator imports this module: keep lmfit out of its imports
-    from .fitting import FitResult
+    from ..fitting import FitResult
 
 SCHEMA_VERSION = "1.1.0"
 COEFFICIENTS_SCHEMA = SCHEMA_DIR / "coefficients.schema.json"
@@ -138,7 +138,7 @@ def dynamic_block(
     consumer needs nothing but the JSON to evaluate Eqs 7–14."""
     from math import degrees
 
-    from . import damping
+    from .. import damping
 
     fin = fin_geometry(geometry)
     derived = {
@@ -187,7 +187,7 @@ def dynamic_block(
 
 def fin_geometry(geometry: dict[str, Any]):
     """The :class:`~tvcaero.damping.FinGeometry` of a geometry mapping in SI."""
-    from .damping import FinGeometry
+    from ..damping import FinGeometry
 
     return FinGeometry(
         fin_count=int(geometry["fin_count"]),

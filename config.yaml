@@ -27,3 +27,13 @@ geometry:                      # fin set and CG for the damping terms (paper Sec
 damping:                       # choices the corrected formulas leave open
   fin_count_factor: true       # lift slope of N/2 fins in the pitch plane (Eq 11 as printed is one fin)
   body_interference: true      # times 1 + r_t/(s + r_t), which the paper omits
+report_definitions: {}         # Fluent report-file columns by name, e.g. drag-force: {kind: force, direction: wind_drag}
+fluent_reference_values:       # what Fluent normalised coefficient report definitions with (here its defaults)
+  area: 1 m^2
+  length: 1 m
+  density: 1.225 kg/m^3
+  velocity: 1 m/s
+convergence:                   # report-file histories
+  window: 200                  # average over the last N iterations or time steps
+  max_relative_drift: 0.005    # relative change of the window mean between its halves; above it the case fails
+  on_failure: stop             # or warn: keep the case, flagged in fits/cases.csv and crossed out in the figures

@@ -28,14 +28,14 @@ def _config_keys(node, prefix=""):
     keys = set()
     for name, value in node.items():
         path = f"{prefix}{name}"
-        keys |= _config_keys(value, path + ".") if isinstance(value, dict) else {path}
+        nested = isinstance(value, dict) and value
+        keys |= _config_keys(value, path + ".") if nested else {path}
     return keys
 
 
 def test_readme_config_table_matches_the_schema():
-    sections = tuple(f"{name}." for name in SCHEMA["properties"])
     rows = re.findall(r"^\| `([a-z_.]+)` \|", README, flags=re.M)
-    documented = {row for row in rows if row.startswith(sections)}
+    documented = {row for row in rows if row.split(".")[0] in SCHEMA["properties"]}
     assert documented == _schema_keys(SCHEMA)
 
 

@@ -17,8 +17,9 @@ wildcard_constraints:
     case="[^/]+",
 
 
-def export_of(wildcards):
-    return str(CASES[wildcards.case].path)
+def exports_of(wildcards):
+    """The case's export, or every file of its folder (a folder per case)."""
+    return [str(path) for path in CASES[wildcards.case].exports]
 
 
 def file_of(wildcards):
@@ -46,6 +47,7 @@ FIGURE_CAPTIONS = {
     "fig6_moment_vs_mach": "../report/fig6.rst",
     "fig7_drag_vs_alpha": "../report/fig7.rst",
     "fig8_lift_moment_surfaces": "../report/fig8.rst",
+    "convergence": "../report/convergence.rst",
 }
 FIGURE_FILES = [f"{name}.{ext}" for name in FIGURE_CAPTIONS for ext in ("png", "pdf")]
 

@@ -17,6 +17,7 @@ rule fit:
         geometry=SETTINGS.geometry,
         geometry_text=SETTINGS.geometry_text,
         damping=SETTINGS.damping,
+        convergence=SETTINGS.convergence,
         tvcaero_version=TVCAERO_VERSION,  # a new release reruns the steps
     script:
         "../scripts/fit.py"
@@ -27,6 +28,7 @@ rule figures:
     input:
         coefficients=rules.fit.output.coefficients,
         cases=rules.fit.output.cases,
+        records=rules.fit.input.records,
         style="workflow/tvcaero.mplstyle",
     output:
         expand("build/figures/{file}", file=FIGURE_FILES),

@@ -12,6 +12,31 @@ $defs:
     items: {type: number}
     minItems: 3
     maxItems: 3
+  direction:
+    description: wind_drag or wind_lift (the case's own wind axes at its alpha), or a fixed vector in the export's frame.
+    oneOf:
+      - enum: [wind_drag, wind_lift]
+      - $ref: "#/$defs/unit_vector"
+  report_definition:
+    type: object
+    additionalProperties: false
+    required: [kind]
+    properties:
+      kind:
+        enum: [force, force_coefficient, moment, moment_coefficient]
+        description: What the report definition measured; coefficients are turned back into loads with fluent_reference_values.
+      direction:
+        $ref: "#/$defs/direction"
+        description: The force's direction (force kinds only).
+      axis:
+        $ref: "#/$defs/unit_vector"
+        description: The moment's axis in the export's frame (moment kinds only).
+      center:
+        type: array
+        description: The moment centre in the export's coordinates [length] (moment kinds only).
+        items: {$ref: "#/$defs/quantity"}
+        minItems: 3
+        maxItems: 3
   quantity:
     type: string
     description: A number followed by a unit, e.g. "0.5 ft" or "101325 Pa".
@@ -140,3 +165,43 @@ properties:
         description: >-
           Multiply the fin lift slope by the body-interference factor 1 + r_t/(s + r_t)
           (Barrowman; OpenRocket techdoc Eq 3.56), which the paper omits.
+  report_definitions:
+    type: object
+    description: >-
+      What each Fluent report-file column measured (a report file does not say), by report
+      definition name; per-zone columns name(zone) are summed. Columns not listed are logged
+      and ignored.
+    default: {}
+    additionalProperties: {$ref: "#/$defs/report_definition"}
+  fluent_reference_values:
+    type: object
+    description: >-
+      The reference values Fluent normalised its coefficients with (Report > Reference
+      Values); needed only when a report definition is a coefficient.
+    additionalProperties: false
+    required: [area, length, density, velocity]
+    properties:
+      area: {$ref: "#/$defs/quantity", description: "Fluent's reference area [area]."}
+      length: {$ref: "#/$defs/quantity", description: "Fluent's reference length [length]."}
+      density: {$ref: "#/$defs/quantity", description: "Fluent's reference density [density]."}
+      velocity: {$ref: "#/$defs/quantity", description: "Fluent's reference velocity [velocity]."}
+  convergence:
+    type: object
+    description: The iteration window of report-file histories and the convergence check.
+    additionalProperties: false
+    default: {}
+    properties:
+      window:
+        type: integer
+        minimum: 2
+        default: 200
+        description: Average over the last N iterations or time steps [-].
+      max_relative_drift:
+        type: number
+        exclusiveMinimum: 0
+        default: 0.005
+        description: Largest allowed change of the window mean between its two halves, relative to the case's load scale [-].
+      on_failure:
+        enum: [stop, warn]
+        default: stop
+        description: stop the run on an unconverged case, or keep it, flagged in fits/cases.csv and drawn with a distinct marker.

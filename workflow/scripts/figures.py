@@ -4,5 +4,11 @@ from tvcaero.steps import figures_step, run_logged
 
 sm = snakemake  # noqa: F821  (injected by Snakemake)
 run_logged(
-    sm.log[0], figures_step, sm.input.coefficients, sm.input.cases, sm.input.style, list(sm.output)
+    sm.log[0],
+    figures_step,
+    sm.input.coefficients,
+    sm.input.cases,
+    list(sm.input.records),
+    sm.input.style,
+    list(sm.output),
 )

@@ -14,4 +14,5 @@ run_logged(
     geometry=sm.params.geometry,
     geometry_text=sm.params.geometry_text,
     damping=sm.params.damping,
+    convergence=sm.params.convergence,
 )

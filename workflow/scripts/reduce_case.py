@@ -6,10 +6,11 @@ sm = snakemake  # noqa: F821  (injected by Snakemake)
 run_logged(
     sm.log[0],
     reduce_case_step,
-    sm.input.export,
+    list(sm.input.exports),
     sm.output.record,
     case=sm.params.case,
     file=sm.params.file,
     state=sm.params.state,
     reduction=sm.params.reduction,
+    reports=sm.params.reports,
 )

@@ -53,6 +53,8 @@ def standard_atmosphere(altitude) -> AirState:
     h = np.asarray(altitude, dtype=float)
     _check_range(float(h.min(initial=np.inf)), float(h.max(initial=-np.inf)), h.size)
     geopotential = CONST.r * h / (CONST.r + h)
+    if h.size == 0:
+        return AirState(h.copy(), h.copy(), h.copy(), h.copy())
     low, high = _layer(float(geopotential.min())), _layer(float(geopotential.max()))
     if low == high:  # one layer (the usual case): its constants are plain numbers
         return _state(geopotential, *_ROWS[low], np.exp, np.sqrt)

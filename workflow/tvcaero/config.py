@@ -68,6 +68,9 @@ class Settings:
     geometry: dict[str, Any]
     geometry_text: dict[str, Any]
     damping: dict[str, bool]
+    report_definitions: dict[str, dict[str, Any]]
+    fluent_reference: dict[str, float] | None
+    convergence: dict[str, Any]
 
     def reduction_params(self) -> dict[str, Any]:
         """The values the per-case reduction needs, as plain data for Snakemake ``params:``."""
@@ -75,6 +78,14 @@ class Settings:
             "half_domain": self.half_domain,
             "frame": asdict(self.frame),
             "reference": asdict(self.reference),
+        }
+
+    def report_params(self) -> dict[str, Any]:
+        """What reading report-file histories needs, as plain data for ``params:``."""
+        return {
+            "definitions": self.report_definitions,
+            "fluent_reference": self.fluent_reference,
+            "convergence": self.convergence,
         }
 
 
@@ -148,7 +159,74 @@ def load_settings(config: dict[str, Any]) -> Settings:
         geometry=_geometry(config["geometry"], config["damping"]),
         geometry_text=dict(config["geometry"]),
         damping=dict(config["damping"]),
+        report_definitions=_report_definitions(config["report_definitions"]),
+        fluent_reference=_fluent_reference(config),
+        convergence=dict(config["convergence"]),
     )
+
+
+def _report_definitions(definitions: dict[str, dict[str, Any]]) -> dict[str, dict[str, Any]]:
+    """Each definition with its vectors as unit vectors and its centre in m."""
+    converted = {}
+    for name, definition in sorted(definitions.items()):
+        where = f"report_definitions.{name}"
+        kind = definition["kind"]
+        is_force = kind.startswith("force")
+        wanted, unwanted = (
+            (("direction",), ("axis", "center"))
+            if is_force
+            else (("axis", "center"), ("direction",))
+        )
+        missing = [k for k in wanted if k not in definition]
+        extra = [k for k in unwanted if k in definition]
+        if missing or extra:
+            raise ConfigError(
+                f"{where}: a {kind} definition needs {' and '.join(wanted)}"
+                + (f" and takes no {', '.join(extra)}" if extra else "")
+            )
+        entry: dict[str, Any] = {
+            "kind": "force" if is_force else "moment",
+            "coefficient": kind.endswith("_coefficient"),
+        }
+        if is_force:
+            direction = definition["direction"]
+            entry["direction"] = (
+                direction if isinstance(direction, str) else _unit(direction, f"{where}.direction")
+            )
+        else:
+            entry["axis"] = _unit(definition["axis"], f"{where}.axis")
+            entry["center"] = [
+                to_si(c, "length", f"{where}.center[{i}]")
+                for i, c in enumerate(definition["center"])
+            ]
+        converted[name] = entry
+    return converted
+
+
+def _fluent_reference(config: dict[str, Any]) -> dict[str, float] | None:
+    values = config.get("fluent_reference_values")
+    coefficients = [
+        n for n, d in config["report_definitions"].items() if d["kind"].endswith("_coefficient")
+    ]
+    if values is None:
+        if coefficients:
+            raise ConfigError(
+                f"report_definitions {coefficients} are coefficients: give "
+                "fluent_reference_values (area, length, density, velocity), the values Fluent "
+                "normalised them with"
+            )
+        return None
+    kinds = {"area": "area", "length": "length", "density": "density", "velocity": "velocity"}
+    return {
+        k: _positive(values[k], kind, f"fluent_reference_values.{k}") for k, kind in kinds.items()
+    }
+
+
+def _unit(vector: list[float], where: str) -> list[float]:
+    array = np.asarray(vector, dtype=float)
+    if abs(np.linalg.norm(array) - 1) > _UNIT_TOLERANCE:
+        raise ConfigError(f"{where}: {list(vector)} is not a unit vector; give a unit vector")
+    return array.tolist()
 
 
 #: Geometry lengths and whether each may be zero.

@@ -46,6 +46,10 @@ class ReductionError(TvcaeroError):
     """An export whose tables cannot give the lift, drag or pitching moment of its case."""
 
 
+class ConvergenceError(TvcaeroError):
+    """A CFD case whose report-file history is still drifting over its averaging window."""
+
+
 class FitError(TvcaeroError):
     """A regression that cannot be fitted to the data it was given."""
 

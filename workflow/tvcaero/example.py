@@ -22,7 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .fluent_format import force_title, format_table, moment_title
+from .fluent_format import force_title, format_report_file, format_table, moment_title
 from .models import drag_coefficient, lift_coefficient, moment_coefficient
 
 #: Paper Table 2, the fitted coefficients the example is rebuilt from.
@@ -162,12 +162,61 @@ def _plain(value):
 
 
 MANIFEST_NOTE = "cases.csv"
+REPORT_FILES = "report_files"  # the second form of the example, a folder per case
+#: Report definitions of the second form (as config.yaml's report_definitions names them).
+REPORT_DEFINITIONS = {
+    "drag-rfile.out": ("drag-force", "wind_drag"),
+    "lift-rfile.out": ("lift-force", "wind_lift"),
+    "moment-rfile.out": ("cm-pitch", "moment"),
+}
+_ITERATIONS = 600
+
+
+def half_model_histories(case: ExampleCase, pressure: float = SEA_LEVEL_PRESSURE) -> dict:
+    """The report files of one case: file name → text, for the half model.
+
+    Drag and lift forces along the case's wind axes [N] and the pitching-moment coefficient
+    about the nose tip, axis +y, at Fluent's default reference values (so the pipeline must
+    turn it back into a moment). Each history settles from a decaying oscillation to the value
+    (the transient is below 1e-7 of it by iteration 400) and keeps a small wiggle of ten whole
+    periods over the last 200 iterations, so the window mean is the value; a restart at
+    iteration 300 rewrites iterations 301–350 (the later rows win).
+    """
+    q = 0.5 * GAMMA * pressure * case.mach**2
+    half = 0.5 * q * REFERENCE_AREA
+    drag, lift = half * case.CD, half * case.CL
+    moment_cg = half * case.CM * REFERENCE_LENGTH  # about the CG, positive restoring (−y)
+    alpha = math.radians(case.alpha_deg)
+    normal_force = lift * math.cos(alpha) + drag * math.sin(alpha)  # along +z
+    # about the nose tip, axis +y: −(M_cg + x_cg·N) (M_nose = M_cg + (cg − nose) × F)
+    moment_nose_y = -(moment_cg + MOMENT_CENTER[0] * normal_force)
+    finals = {
+        "drag-rfile.out": drag,
+        "lift-rfile.out": lift,
+        "moment-rfile.out": moment_nose_y / (_FLUENT_DEFAULT_Q_AREA * 1.0),
+    }
+    steps = np.arange(1, _ITERATIONS + 1, dtype=float)
+    files = {}
+    for offset, (name, final) in enumerate(sorted(finals.items())):
+        settling = 0.3 * np.exp(-steps / 25.0) * np.cos(steps / 7.0 + offset)
+        wiggle = 1e-4 * np.sin(2 * np.pi * steps / 20.0 + offset)
+        history = final * (1.0 + settling + wiggle)
+        restart = steps[300:350]  # the first, superseded attempt at iterations 301–350
+        index = np.concatenate([steps[:350], restart, steps[350:]])
+        values = np.concatenate([history[:350], history[300:350] * 1.01, history[350:]])
+        column = REPORT_DEFINITIONS[name][0]
+        files[name] = format_report_file(
+            name.removesuffix(".out"), "Iteration", [column], index, values[:, None]
+        )
+    return files
 
 
 def write_example(
     directory: str | Path, alphas: Sequence[float] = ALPHAS_DEG, machs: Sequence[float] = MACHS
 ) -> list[Path]:
-    """Write every case file and ``cases.csv`` into `directory`; return the paths written."""
+    """Write every case file and ``cases.csv`` into `directory`, and the second form (report
+    files, a folder per case, and its own ``cases.csv``) into ``directory/report_files``;
+    return the paths written."""
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
     written = []
@@ -176,9 +225,22 @@ def write_example(
         path = directory / case.file
         path.write_text(half_model_tables(case), newline="\n")
         written.append(path)
+    written.append(_write_manifest(directory, cases, lambda c: c.file))
+    folder = directory / REPORT_FILES
+    for case in cases:
+        case_folder = folder / case.file.removesuffix(".frp")
+        case_folder.mkdir(parents=True, exist_ok=True)
+        for name, text in half_model_histories(case).items():
+            (case_folder / name).write_text(text, newline="\n")
+            written.append(case_folder / name)
+    written.append(_write_manifest(folder, cases, lambda c: c.file.removesuffix(".frp")))
+    return written
+
+
+def _write_manifest(directory: Path, cases: list[ExampleCase], file_of) -> Path:
     manifest = directory / MANIFEST_NOTE
     with manifest.open("w", newline="") as handle:
         writer = csv.writer(handle, lineterminator="\n")
         writer.writerow(["file", "alpha_deg", "mach"])
-        writer.writerows([c.file, f"{c.alpha_deg:g}", f"{c.mach:g}"] for c in cases)
-    return [*written, manifest]
+        writer.writerows([file_of(c), f"{c.alpha_deg:g}", f"{c.mach:g}"] for c in cases)
+    return manifest

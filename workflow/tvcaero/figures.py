@@ -29,6 +29,7 @@ FIGURES = (
     "fig6_moment_vs_mach",
     "fig7_drag_vs_alpha",
     "fig8_lift_moment_surfaces",
+    "convergence",
 )
 FORMATS = ("png", "pdf")
 _LABELS = {
@@ -50,9 +51,14 @@ def figure_paths(directory: str | Path) -> list[Path]:
 
 
 def write_figures(
-    document: dict[str, Any], cases: pd.DataFrame, directory: str | Path, style: str | Path = STYLE
+    document: dict[str, Any],
+    cases: pd.DataFrame,
+    histories: dict[str, dict[str, dict]],
+    directory: str | Path,
+    style: str | Path = STYLE,
 ) -> None:
-    """Draw Figures 5–8 and write them as PNG and PDF into `directory`."""
+    """Draw Figures 5–8 and the convergence figure (from `histories`: case → quantity →
+    window statistics) and write them as PNG and PDF into `directory`."""
     params = {
         n: {p: v["value"] for p, v in c["parameters"].items()}
         for n, c in document["coefficients"].items()
@@ -68,6 +74,11 @@ def write_figures(
             "fig6_moment_vs_mach": _versus_mach("CM", params["CM"], cases, mach_range),
             "fig7_drag_vs_alpha": _drag_versus_alpha(params["CD"], cases, alpha_range),
             "fig8_lift_moment_surfaces": _surfaces(params, cases, mach_range, alpha_range),
+            "convergence": _convergence(
+                histories,
+                set(cases.loc[~cases["converged"], "case"]),
+                document["provenance"]["convergence"]["max_relative_drift"],
+            ),
         }
         for name, figure in figures.items():
             for ext in FORMATS:
@@ -99,6 +110,7 @@ def _versus_mach(name: str, values: dict, cases: pd.DataFrame, mach_range) -> pl
             mfc="none",
             label=rf"CFD, $\alpha$ = {alpha:g}°",
         )
+    _mark_unconverged(axes, cases[cases["alpha_deg"] != 0], "mach", name)
     axes.set_xlabel(_MACH_LABEL)
     axes.set_ylabel(_LABELS[name])
     what = "Lift" if name == "CL" else "Pitching-moment"
@@ -130,6 +142,7 @@ def _drag_versus_alpha(values: dict, cases: pd.DataFrame, alpha_range) -> plt.Fi
             mfc="none",
             label=f"CFD, M = {mach:g}",
         )
+    _mark_unconverged(axes, cases, "alpha_deg", "CD")
     axes.set_xlabel(_ALPHA_LABEL)
     axes.set_ylabel(_LABELS["CD"])
     axes.set_title(
@@ -137,6 +150,68 @@ def _drag_versus_alpha(values: dict, cases: pd.DataFrame, alpha_range) -> plt.Fi
         fontsize=9,
     )
     axes.legend(ncols=2, fontsize=8)
+    return figure
+
+
+def _mark_unconverged(axes, cases: pd.DataFrame, x: str, y: str) -> None:
+    """Cross out the cases kept although they failed the convergence check."""
+    flagged = cases[~cases["converged"]]
+    if len(flagged):
+        axes.plot(
+            flagged[x], flagged[y], "x", color="tab:red", markersize=9, label="not converged (kept)"
+        )
+
+
+def _convergence(
+    histories: dict[str, dict[str, dict]], failed: set[str], limit: float
+) -> plt.Figure:
+    """Left: every case's report-file histories over their windows, as deviation from the
+    window mean relative to that mean. Right: each case's largest drift against the limit."""
+    figure, (history_axes, drift_axes) = plt.subplots(
+        1, 2, figsize=(11.0, 4.6), gridspec_kw={"width_ratios": [1.6, 1.0]}
+    )
+    drifts = {}
+    for case, quantities in sorted(histories.items()):
+        for _, stat in sorted(quantities.items()):
+            values = np.asarray(stat["history"])
+            steps = np.linspace(stat["first"], stat["last"], len(values)) - stat["last"]
+            bad = case in failed
+            history_axes.plot(
+                steps,
+                (values - stat["mean"]) / (abs(stat["mean"]) or 1.0),
+                color="tab:red" if bad else "0.35",
+                alpha=0.9 if bad else 0.3,
+                linewidth=1.2 if bad else 0.7,
+            )
+        if quantities:
+            drifts[case] = max(stat["drift"] for stat in quantities.values())
+    history_axes.set_xlabel("Iteration or time step, relative to the last one")
+    history_axes.set_ylabel("(value − window mean) / |window mean|")
+    history_axes.set_title("Report-file histories over the averaging window", fontsize=9)
+    if drifts:
+        names = list(drifts)
+        drift_axes.barh(
+            names,
+            [max(drifts[n], 1e-12) for n in names],
+            color=["tab:red" if n in failed else "tab:green" for n in names],
+        )
+        drift_axes.axvline(limit, color="black", linestyle="--", label=f"limit {limit:g}")
+        drift_axes.set_xscale("log")
+        drift_axes.tick_params(axis="y", labelsize=6)
+        drift_axes.invert_yaxis()
+        drift_axes.legend(fontsize=8)
+    else:
+        for axes in (history_axes, drift_axes):
+            axes.text(
+                0.5,
+                0.5,
+                "no report-file histories:\nevery case came from force tables",
+                ha="center",
+                va="center",
+                transform=axes.transAxes,
+            )
+    drift_axes.set_xlabel("largest drift of the window mean (relative)")
+    drift_axes.set_title("Convergence check per case (red: failed)", fontsize=9)
     return figure
 
 
@@ -158,6 +233,18 @@ def _surfaces(params: dict, cases: pd.DataFrame, mach_range, alpha_range) -> plt
             rstride=2,
             cstride=2,
         )
+        flagged = cases[~cases["converged"]]
+        if len(flagged):
+            axes.scatter(
+                flagged["mach"],
+                flagged["alpha_deg"],
+                flagged[name],
+                color="tab:red",
+                marker="x",
+                s=40,
+                depthshade=False,
+                label="not converged (kept)",
+            )
         axes.scatter(
             cases["mach"],
             cases["alpha_deg"],

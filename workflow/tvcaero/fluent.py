@@ -70,10 +70,10 @@ class Block:
 
 def read_blocks(path: str | Path) -> list[Block]:
     """Every force and moment table in the file at `path`, in file order."""
-    return parse_blocks(_decode(Path(path).read_bytes()), str(path))
+    return parse_blocks(decode(Path(path).read_bytes()), str(path))
 
 
-def _decode(data: bytes) -> str:
+def decode(data: bytes) -> str:
     """Text of a file: UTF-16 if it has that byte-order mark (a PowerShell redirect), else
     UTF-8 with or without a BOM, else Latin-1 (Windows zone names; every byte decodes)."""
     if data.startswith((b"\xff\xfe", b"\xfe\xff")):

@@ -79,3 +79,22 @@ def _number(value: float) -> str:
 
 def _title_vector(vector: Sequence[float]) -> str:
     return "(" + " ".join("%g" % (v + 0.0) for v in vector) + ")"
+
+
+def format_report_file(
+    title: str,
+    index_name: str,
+    columns: Sequence[str],
+    index: Sequence[float],
+    rows: Sequence[Sequence[float]],
+    digits: int = 16,
+) -> str:
+    """A report file as Fluent writes it (FORMATS.md section 2): the quoted title, the quoted
+    header (with ``etc..`` when there is more than one column), the parenthesised column list,
+    then one row per iteration or time step, numbers in ``%.{digits}g``."""
+    names = [index_name, *columns]
+    header = f'"{index_name}" "{columns[0]}{" etc.." if len(columns) > 1 else ""}"'
+    lines = [f'"{title}"', header, "(" + " ".join(f'"{n}"' for n in names) + ")"]
+    for step, row in zip(index, rows, strict=True):
+        lines.append(" ".join([f"{step:g}", *(f"{v:.{digits}g}" for v in row)]))
+    return "\n".join(lines) + "\n"

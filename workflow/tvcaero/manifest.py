@@ -1,6 +1,7 @@
 """The case manifest, ``cases.csv``: one row per CFD case, naming its export and flight state.
 
-Columns: ``file`` (relative to the manifest's folder), ``alpha_deg``, ``mach``, and optionally
+Columns: ``file`` (relative to the manifest's folder: one export, or a folder whose every file
+belongs to the case), ``alpha_deg``, ``mach``, and optionally
 ``pressure_pa`` and ``temperature_k``, which override the config's freestream for that row.
 Read with the standard library so that Snakemake's parse step stays cheap.
 """
@@ -32,6 +33,15 @@ class Case:
     pressure: float | None
     temperature: float | None
     line: int
+
+    @property
+    def exports(self) -> list[Path]:
+        """The export file, or the files of the case's folder (hidden files left out), sorted."""
+        if self.path.is_dir():
+            return sorted(
+                p for p in self.path.iterdir() if p.is_file() and not p.name.startswith(".")
+            )
+        return [self.path]
 
 
 def case_id(file: str) -> str:

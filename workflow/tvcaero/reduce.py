@@ -212,3 +212,52 @@ def _check_consistent(residual: np.ndarray, values: np.ndarray, tables: list, ki
             f"the {kind} tables disagree by {worst:.6g} (relative {worst / scale:.2g}): {listed}. "
             "They come from different solutions; export all tables of a case from one solution"
         )
+
+
+def latest_tables(blocks: list[Block]) -> list[Block]:
+    """The last table of each kind (force or moment, form, direction or axis, centre).
+
+    A transcript prints a table each time the user asked for it during the run; the last one
+    belongs to the final solution. Earlier ones would otherwise disagree with it.
+    """
+    latest: dict[tuple, Block] = {}
+    for block in blocks:
+        latest[(block.kind, block.form, block.direction, block.center)] = block
+    return sorted(latest.values(), key=lambda b: (b.path, b.line))
+
+
+def report_tables(
+    means: dict[str, float],
+    sources: dict[str, str],
+    definitions: dict[str, dict],
+    frame: dict,
+    alpha_deg: float,
+) -> list[Block]:
+    """Report-file window means [N, N·m] as scalar tables, so they reduce like Forces reports.
+
+    A wind-axis direction (``wind_drag``, ``wind_lift``) is resolved at the case's α.
+    """
+    drag_axis, lift_axis = wind_axes(frame["freestream"], frame["lift"], alpha_deg)
+    named = {"wind_drag": drag_axis, "wind_lift": lift_axis}
+    tables = []
+    for name, mean in sorted(means.items()):
+        definition = definitions[name]
+        if definition["kind"] == "force":
+            direction = definition["direction"]
+            vector = named[direction] if isinstance(direction, str) else np.asarray(direction)
+            center = None
+        else:
+            vector, center = np.asarray(definition["axis"]), tuple(definition["center"])
+        tables.append(
+            Block(
+                definition["kind"],
+                "scalar",
+                (mean,),
+                tuple(vector.tolist()),
+                center,
+                f"report definition {name!r}",
+                sources[name],
+                1,
+            )
+        )
+    return tables

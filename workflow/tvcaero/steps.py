@@ -14,29 +14,133 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
-from .errors import ReductionError, TvcaeroError
+from .errors import ConvergenceError, ReductionError, TvcaeroError
 from .files import dumps_json, sha256, write_atomic
 
 log = logging.getLogger("tvcaero")
 
 
 def reduce_case_step(
-    export: str, output: str, *, case: str, file: str, state: dict, reduction: dict
+    exports: Sequence[str],
+    output: str,
+    *,
+    case: str,
+    file: str,
+    state: dict,
+    reduction: dict,
+    reports: dict,
 ) -> None:
-    """Read one case's export and write its loads and coefficients as JSON to `output`."""
-    from .fluent import read_blocks
-    from .reduce import FlightState, reduce_case
+    """Read one case's exports (Forces reports, transcripts, report files) and write its loads,
+    coefficients and convergence statistics as JSON to `output`."""
+    from .fluent import decode, parse_blocks
+    from .reduce import FlightState, latest_tables, reduce_case
+    from .reportfile import is_report_file, parse_report_file
 
-    blocks = read_blocks(export)
-    log.info("%s: %d force/moment tables", export, len(blocks))
+    blocks, report_files = [], []
+    for path in sorted(exports):
+        text = decode(Path(path).read_bytes())
+        if is_report_file(text):
+            report_files.append(parse_report_file(text, path))
+        else:
+            blocks.extend(parse_blocks(text, path))
+    tables = latest_tables(blocks)
+    log.info(
+        "%s: %d tables (%d after keeping the last of each kind), %d report files",
+        case,
+        len(blocks),
+        len(tables),
+        len(reports),
+    )
+    flight = FlightState(**state)
+    convergence = reports["convergence"]
+    stats = {}
+    if report_files:
+        histories = _report_histories(report_files, reports, case)
+        stats = _check_convergence(histories, convergence, reduction["reference"]["length"])
+        tables += _report_tables(stats, histories, reports["definitions"], reduction, flight)
     try:
-        result = reduce_case(blocks, FlightState(**state), **reduction)
+        result = reduce_case(tables, flight, **reduction)
     except ReductionError as e:
-        raise ReductionError(f"{export}: {e}") from e
-    record = {"case": case, "file": file, "sha256": sha256(export), **state, **result.as_dict()}
+        raise ReductionError(f"{', '.join(sorted(exports))}: {e}") from e
+    record = {
+        "case": case,
+        "file": file,
+        "sha256": _combined_sha256(exports),
+        **state,
+        **result.as_dict(),
+        "converged": all(s.drift <= convergence["max_relative_drift"] for s in stats.values()),
+        "convergence": {name: s.as_dict() for name, s in sorted(stats.items())},
+    }
     record["tables_used"] = list(record["tables_used"])
     log.info("%s: CL=%.6g CD=%.6g CM=%.6g", case, result.CL, result.CD, result.CM)
     write_atomic(output, dumps_json(record))
+
+
+def _report_histories(report_files, reports: dict, case: str) -> dict:
+    """name → (kind, index, SI values, source) of every report definition the config maps."""
+    definitions, reference = reports["definitions"], reports["fluent_reference"]
+    found = {}
+    for report in report_files:
+        unknown = sorted(report.definitions() - set(definitions))
+        if unknown:
+            log.info("%s: columns not in report_definitions, ignored: %s", report.path, unknown)
+        for name in sorted(set(definitions) & report.definitions()):
+            definition = definitions[name]
+            values = report.series(name)
+            if definition["coefficient"]:
+                scale = 0.5 * reference["density"] * reference["velocity"] ** 2 * reference["area"]
+                values = (
+                    values * scale * (reference["length"] if definition["kind"] == "moment" else 1)
+                )
+            found[name] = (definition["kind"], report.index, values, report.path)
+    missing = sorted(set(definitions) - set(found))
+    if missing:
+        raise ReductionError(
+            f"case {case}: report definitions {missing} are in config.yaml but in none of the "
+            f"case's report files ({', '.join(r.path for r in report_files)}); remove them from "
+            "report_definitions or export them"
+        )
+    return found
+
+
+def _check_convergence(histories: dict, convergence: dict, reference_length: float):
+    from .convergence import unconverged, window_statistics
+
+    series = {name: (kind, index, values) for name, (kind, index, values, _) in histories.items()}
+    stats = window_statistics(series, convergence["window"], reference_length)
+    for failed in unconverged(stats, convergence["max_relative_drift"]):
+        message = (
+            f"{histories[failed.name][3]}: {failed.name!r} is not converged: its mean moved by "
+            f"{failed.drift:.3g} (relative) across the last {failed.samples} samples "
+            f"({failed.first:g}–{failed.last:g}), above convergence.max_relative_drift = "
+            f"{convergence['max_relative_drift']:g}"
+        )
+        if convergence["on_failure"] == "stop":
+            raise ConvergenceError(
+                message + ". Run the case longer, or set convergence.on_failure: warn to keep it "
+                "flagged"
+            )
+        log.warning("%s (kept: convergence.on_failure is warn)", message)
+    return stats
+
+
+def _report_tables(stats: dict, histories: dict, definitions: dict, reduction: dict, flight):
+    """The report-file window means as tables for the reduction."""
+    from .reduce import report_tables
+
+    means = {name: s.mean for name, s in stats.items()}
+    sources = {name: histories[name][3] for name in stats}
+    return report_tables(means, sources, definitions, reduction["frame"], flight.alpha_deg)
+
+
+def _combined_sha256(exports: Sequence[str]) -> str:
+    """SHA-256 of the one export, or of the sorted (name, SHA-256) list of a case folder's files."""
+    if len(exports) == 1:
+        return sha256(exports[0])
+    import hashlib
+
+    listing = "".join(f"{Path(p).name}\t{sha256(p)}\n" for p in sorted(exports))
+    return hashlib.sha256(listing.encode()).hexdigest()
 
 
 def fit_step(
@@ -53,6 +157,7 @@ def fit_step(
     geometry: dict,
     geometry_text: dict,
     damping: dict,
+    convergence: dict,
 ) -> None:
     """Fit the models to every case and write the coefficients file (with the damping inputs
     `geometry` [m] and options `damping`), the case table and the regression tables."""
@@ -75,7 +180,9 @@ def fit_step(
     for fit in fits.values():
         log.info("%s: %s, MRE %.3f %%", fit.name, fit.values, fit.mre_percent)
     dynamic = dynamic_block(geometry, geometry_text, damping)
-    document = coefficients_document(fits, records, reference, reference_text, half_domain, dynamic)
+    document = coefficients_document(
+        fits, records, reference, reference_text, half_domain, dynamic, convergence
+    )
     validate_coefficients(document)
     write_atomic(coefficients, dumps_json(document))
     write_atomic(cases, case_table(frame).to_csv(index=False, lineterminator="\n"))
@@ -105,12 +212,36 @@ CASE_COLUMNS = {
 
 
 def case_table(frame):
-    """The per-case table of ``fits/cases.csv``: state, dimensional loads, coefficients."""
-    return frame[list(CASE_COLUMNS)].rename(columns=CASE_COLUMNS)
+    """The per-case table of ``fits/cases.csv``: state, dimensional loads, coefficients, and
+    for report-file cases the window statistics of each quantity (SI: N or N·m)."""
+    import pandas as pd
+
+    table = frame[list(CASE_COLUMNS)].rename(columns=CASE_COLUMNS).reset_index(drop=True)
+    statistics = [
+        {
+            f"{name}_{key}": value
+            for name, stat in record.items()
+            for key, value in stat.items()
+            if key not in ("name", "kind", "history")
+        }
+        for record in frame["convergence"]
+    ]
+    drifts = [
+        max((s["drift"] for s in record.values()), default=float("nan"))
+        for record in frame["convergence"]
+    ]
+    table["converged"] = list(frame["converged"])
+    table["max_drift"] = drifts
+    return pd.concat([table, pd.DataFrame(statistics, index=table.index)], axis=1)
 
 
-def figures_step(coefficients: str, cases: str, style: str, outputs: Sequence[str]) -> None:
-    """Draw Figures 5–8 from the coefficients file and the case table into the outputs' folder."""
+def figures_step(
+    coefficients: str, cases: str, records: Sequence[str], style: str, outputs: Sequence[str]
+) -> None:
+    """Draw Figures 5–8 from the coefficients file and the case table, and the convergence
+    figure from the case records, into the outputs' folder."""
+    import json
+
     import pandas as pd
 
     from .export import load_json, validate_coefficients
@@ -123,7 +254,11 @@ def figures_step(coefficients: str, cases: str, style: str, outputs: Sequence[st
     expected = sorted(map(str, figure_paths(directory)))
     if sorted(map(str, outputs)) != expected:
         raise TvcaeroError(f"the figures rule must declare exactly {expected}")
-    write_figures(document, frame, directory, style)
+    histories = {}
+    for path in sorted(records):
+        record = json.loads(Path(path).read_text())
+        histories[record["case"]] = record["convergence"]
+    write_figures(document, frame, histories, directory, style)
 
 
 def run_logged(log_file: str, step: Callable[..., None], *args: Any, **kwargs: Any) -> None:

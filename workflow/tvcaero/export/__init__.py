@@ -57,6 +57,7 @@ def coefficients_document(
     reference_text: dict[str, Any],
     half_domain: bool,
     dynamic: dict[str, Any],
+    convergence: dict[str, Any],
 ) -> dict[str, Any]:
     """The coefficients document for `fits`, fitted to `cases` (the per-case records), with
     the damping block `dynamic` (:func:`dynamic_block`)."""
@@ -105,6 +106,7 @@ def coefficients_document(
             "packages": {p: _version(p) for p in PROVENANCE_PACKAGES},
             "fit_method": "lmfit leastsq, unweighted, on the coefficients",
             "half_domain": half_domain,
+            "convergence": convergence_summary(cases, convergence),
             "inputs": [
                 {"case": c["case"], "file": c["file"], "sha256": c["sha256"]} for c in cases
             ],
@@ -198,6 +200,21 @@ def fin_geometry(geometry: dict[str, Any]):
         body_radius_at_fins=geometry["body_radius_at_fins"],
         fin_trailing_edge_from_nose=geometry["fin_trailing_edge_from_nose"],
     )
+
+
+def convergence_summary(cases: list[dict[str, Any]], settings: dict[str, Any]) -> dict[str, Any]:
+    """The convergence check over the cases: settings, how many had report-file histories,
+    which were kept although unconverged, and the largest drift."""
+    checked = [c for c in cases if c["convergence"]]
+    drifts = [s["drift"] for c in checked for s in c["convergence"].values()]
+    return {
+        "window": settings["window"],
+        "max_relative_drift": settings["max_relative_drift"],
+        "on_failure": settings["on_failure"],
+        "cases_with_histories": len(checked),
+        "unconverged_cases": [c["case"] for c in checked if not c["converged"]],
+        "largest_drift": max(drifts) if drifts else None,
+    }
 
 
 def _coefficient(fit: FitResult) -> dict[str, Any]:

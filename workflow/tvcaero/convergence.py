@@ -1,0 +1,87 @@
+"""Iteration-window statistics of report-file histories, and the convergence check.
+
+For each quantity of a case: the mean over the last `window` iterations or time steps (the
+value used), its standard deviation, and the drift, the change of the mean between the
+window's two halves relative to the case's load scale. A case whose drift exceeds
+``convergence.max_relative_drift`` is still moving and is refused (or, with
+``on_failure: warn``, kept and flagged), in the spirit of NASA CAPE's ``nStats`` windows.
+
+The scale of a force is the largest window-mean magnitude among the case's forces; of a
+moment, the larger of the largest moment and the largest force times the reference length.
+So a quantity that vanishes by symmetry (lift at α = 0) is judged against the loads that do
+not, rather than against its own noise.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class WindowStats:
+    """Statistics of one quantity over its window, in SI (N or N·m)."""
+
+    name: str
+    kind: str  # "force" or "moment"
+    mean: float
+    std: float
+    drift: float
+    first: float  # first iteration or time step of the window
+    last: float
+    samples: int
+    history: tuple[float, ...]  # the window's values, for the convergence figure
+
+    def as_dict(self) -> dict:
+        return {
+            "name": self.name,
+            "kind": self.kind,
+            "mean": self.mean,
+            "std": self.std,
+            "drift": self.drift,
+            "first": self.first,
+            "last": self.last,
+            "samples": self.samples,
+            "history": list(self.history),
+        }
+
+
+def window_statistics(
+    series: dict[str, tuple[str, np.ndarray, np.ndarray]], window: int, reference_length: float
+) -> dict[str, WindowStats]:
+    """Statistics of every quantity: `series` maps name → (kind, index, values in SI)."""
+    windows = {
+        name: (kind, index[-window:], values[-window:])
+        for name, (kind, index, values) in series.items()
+    }
+    means = {name: float(np.mean(v)) for name, (_, _, v) in windows.items()}
+    scale = _scales(windows, means, reference_length)
+    stats = {}
+    for name, (kind, index, values) in windows.items():
+        half = len(values) // 2
+        change = float(np.mean(values[half:]) - np.mean(values[:half])) if half else 0.0
+        stats[name] = WindowStats(
+            name=name,
+            kind=kind,
+            mean=means[name],
+            std=float(np.std(values)),
+            drift=abs(change) / scale[kind] if scale[kind] > 0 else 0.0,
+            first=float(index[0]),
+            last=float(index[-1]),
+            samples=len(values),
+            history=tuple(float(v) for v in values),
+        )
+    return stats
+
+
+def _scales(windows, means, reference_length) -> dict[str, float]:
+    forces = [abs(means[n]) for n, (kind, _, _) in windows.items() if kind == "force"]
+    moments = [abs(means[n]) for n, (kind, _, _) in windows.items() if kind == "moment"]
+    force = max(forces, default=0.0)
+    return {"force": force, "moment": max(max(moments, default=0.0), force * reference_length)}
+
+
+def unconverged(stats: dict[str, WindowStats], max_relative_drift: float) -> list[WindowStats]:
+    """The quantities whose drift exceeds the limit."""
+    return [s for s in stats.values() if s.drift > max_relative_drift]

@@ -1,0 +1,137 @@
+"""Read the report files Fluent writes for its report definitions (``*.out``).
+
+Layout (shared/fluent-samples/FORMATS.md, section 2): a quoted title line (often not the file
+name), a quoted header line (``"Iteration" "cd-1 etc.."``), a parenthesised list of the column
+names, then one row of numbers per iteration or time step. Steady files index by
+``Iteration``, transient ones by ``Time Step`` with ``flow-time`` as a column; per-zone
+columns are named ``name(zone)``. Legacy force-monitor histories (``cd-1-history``) have no
+parenthesised line: their columns are the quoted header. Restarts repeat or go back in the
+index: the later row wins. Columns are addressed by name, never by position.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .errors import FluentParseError
+
+_QUOTED = re.compile(r'"([^"]*)"')
+_ZONE_COLUMN = re.compile(r"^(?P<name>.+)\((?P<zone>[^()]*)\)$")
+
+
+@dataclass(frozen=True)
+class ReportFile:
+    """The rows of one report file, restarts resolved (each index once, the later row kept),
+    sorted by the index (iteration or time step)."""
+
+    path: str
+    title: str
+    index_name: str
+    columns: tuple[str, ...]
+    index: np.ndarray
+    values: np.ndarray  # shape (len(index), len(columns))
+
+    def series(self, name: str) -> np.ndarray | None:
+        """The values of report definition `name`: its column, or the sum of its per-zone
+        columns ``name(zone)``; None if the file has neither."""
+        if name in self.columns:
+            return self.values[:, self.columns.index(name)]
+        zones = [i for i, c in enumerate(self.columns) if _zone_base(c) == name]
+        return self.values[:, zones].sum(axis=1) if zones else None
+
+    def definitions(self) -> set[str]:
+        """Every report definition the file holds (per-zone columns under their base name)."""
+        return {_zone_base(c) or c for c in self.columns if c != "flow-time"}
+
+
+def _zone_base(column: str) -> str | None:
+    match = _ZONE_COLUMN.match(column)
+    return match.group("name") if match else None
+
+
+def is_report_file(text: str) -> bool:
+    """Whether `text` starts like a report file: a quoted title line, then a quoted header."""
+    lines = text.lstrip("\ufeff").splitlines()[:2]
+    return len(lines) == 2 and all(line.strip().startswith('"') for line in lines)
+
+
+def parse_report_file(text: str, path: str = "<text>") -> ReportFile:
+    """The report file in `text`; `path` names it in errors (:class:`FluentParseError`)."""
+    lines = re.split(r"\r\n|\r|\n", text.removeprefix("\ufeff"))
+    if lines and lines[-1] == "":
+        lines.pop()
+    if len(lines) < 2:
+        raise FluentParseError("too short for a report file (title and header lines)", path, 1)
+    title = _quoted(lines[0], path, 1)
+    header = _quoted_all(lines[1], path, 2)
+    first_row = 2
+    if len(lines) > 2 and lines[2].lstrip().startswith("("):
+        inner = lines[2].strip()
+        if not inner.endswith(")"):
+            raise FluentParseError("the column list does not end with ')'", path, 3)
+        names = _quoted_all(inner[1:-1], path, 3)
+        first_row = 3
+    else:  # legacy monitor history: the quoted header names the columns
+        names = header
+    if len(names) < 1:
+        raise FluentParseError("the report file names no columns", path, first_row)
+    index, rows = _rows(lines, first_row, len(names), path)
+    if not index:
+        raise FluentParseError("the report file has no rows of values", path, first_row + 1)
+    index_array = np.array(index)
+    values = np.array(rows, dtype=float).reshape(len(index), len(names) - 1)
+    # restarts: keep the last row of each index, then sort by index
+    reversed_unique, positions = np.unique(index_array[::-1], return_index=True)
+    keep = len(index_array) - 1 - positions
+    return ReportFile(path, title, names[0], tuple(names[1:]), reversed_unique, values[keep])
+
+
+def read_report_file(path: str | Path) -> ReportFile:
+    from .fluent import decode
+
+    return parse_report_file(decode(Path(path).read_bytes()), str(path))
+
+
+def _rows(lines: list[str], start: int, width: int, path: str):
+    index, rows = [], []
+    for number, line in enumerate(lines[start:], start=start + 1):
+        tokens = line.split()
+        if not tokens:
+            continue
+        if len(tokens) != width:
+            raise FluentParseError(
+                f"row has {len(tokens)} values, expected {width} (one per column); the file is "
+                "cut or altered",
+                path,
+                number,
+            )
+        try:
+            numbers = [float(token) for token in tokens]
+        except ValueError as e:
+            raise FluentParseError(f"not a number in {line.strip()!r}", path, number) from e
+        if not all(map(math.isfinite, numbers)):
+            raise FluentParseError(
+                f"non-finite value in {line.strip()!r}: the solution diverged", path, number
+            )
+        index.append(numbers[0])
+        rows.extend(numbers[1:])
+    return index, rows
+
+
+def _quoted(line: str, path: str, number: int) -> str:
+    names = _quoted_all(line, path, number)
+    if len(names) != 1:
+        raise FluentParseError(f"expected one quoted title, found {line.strip()!r}", path, number)
+    return names[0]
+
+
+def _quoted_all(line: str, path: str, number: int) -> list[str]:
+    names = _QUOTED.findall(line)
+    if _QUOTED.sub("", line).strip():
+        raise FluentParseError(f"unexpected text outside quotes in {line.strip()!r}", path, number)
+    return names

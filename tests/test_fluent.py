@@ -249,8 +249,14 @@ def test_cop_and_surface_integral_tables_are_not_force_tables():
 
 
 _PASTED_TWINS = [  # (index in the pasted file's blocks, single file, index in that file)
-    (0, FX, 1), (1, FY, 1), (2, FZ, 1), (3, FX, 0),
-    (4, MX, 1), (5, MY, 1), (6, MZ, 1), (7, MX, 0),
+    (0, FX, 1),
+    (1, FY, 1),
+    (2, FZ, 1),
+    (3, FX, 0),
+    (4, MX, 1),
+    (5, MY, 1),
+    (6, MZ, 1),
+    (7, MX, 0),
 ]
 
 
@@ -294,9 +300,11 @@ def test_coefficient_columns_do_not_affect_totals():
         .replace("-253.20957", "7")
         .replace("-159.29646", "8")
     )
-    edited[15] = edited[15].replace(
-        "(-0.46665592 5.5963773e-05 -0.00055250631)", "(1 2 3)"
-    ).replace("(-253.20957 -8.4580245e-05 -0.50083932)", "(4 5 6)")
+    edited[15] = (
+        edited[15]
+        .replace("(-0.46665592 5.5963773e-05 -0.00055250631)", "(1 2 3)")
+        .replace("(-253.20957 -8.4580245e-05 -0.50083932)", "(4 5 6)")
+    )
     assert edited != lines
     assert parse_blocks("\n".join(edited), "x") == parse_blocks("\n".join(lines), "x")
 
@@ -322,8 +330,13 @@ def test_force_unit_label_converts_to_si(label, scale):
 
 @pytest.mark.parametrize(
     ("label", "force", "length"),
-    [("n-m", 1.0, 1.0), ("N-m", 1.0, 1.0), ("lbf-ft", 4.4482216152605, 0.3048),
-     ("lbf-in", 4.4482216152605, 0.0254), ("N-mm", 1.0, 0.001)],
+    [
+        ("n-m", 1.0, 1.0),
+        ("N-m", 1.0, 1.0),
+        ("lbf-ft", 4.4482216152605, 0.3048),
+        ("lbf-in", 4.4482216152605, 0.0254),
+        ("N-mm", 1.0, 0.001),
+    ],
 )
 def test_moment_unit_label_converts_total_and_center(label, force, length):
     """`Moments (lbf-ft)` etc. (edited from MX) scale the total by force*length and the moment
@@ -781,9 +794,7 @@ _ALL_TABLE_LINES = sorted({line for name in TABLE_SAMPLES for line in sample_lin
 
 @settings(max_examples=200, deadline=None)
 @given(
-    st.lists(
-        st.one_of(st.sampled_from(_ALL_TABLE_LINES), st.text(max_size=30)), max_size=40
-    ),
+    st.lists(st.one_of(st.sampled_from(_ALL_TABLE_LINES), st.text(max_size=30)), max_size=40),
     st.sampled_from(ENDINGS),
 )
 def test_fuzz_shuffled_genuine_lines(lines, ending):
@@ -919,8 +930,9 @@ def documents(draw):
     lines.append("")  # final line break, or none if the last ending is dropped below
     style = draw(st.sampled_from(("lf", "crlf", "cr", "mixed")))
     if style == "mixed":
-        endings = draw(st.lists(st.sampled_from(ENDINGS), min_size=len(lines) - 1,
-                                max_size=len(lines) - 1))
+        endings = draw(
+            st.lists(st.sampled_from(ENDINGS), min_size=len(lines) - 1, max_size=len(lines) - 1)
+        )
     else:
         endings = [{"lf": "\n", "crlf": "\r\n", "cr": "\r"}[style]] * (len(lines) - 1)
     text = join_lines(lines, endings)

@@ -363,6 +363,16 @@ def test_numpy_scalar_inputs_return_floats():
         assert type(value) is float, key
 
 
+def test_empty_inputs_give_empty_results():
+    """Empty arrays (e.g. a filtered Monte Carlo batch) give empty results of the broadcast
+    shape, for coefficients and loads."""
+    empty = np.array([])
+    c = shared_model().coefficients(empty, empty, empty, empty, empty)
+    loads = shared_model().loads(np.zeros((0, 3)), 100.0, 1000.0)
+    assert all(np.shape(v) == (0,) for v in c.values())
+    assert all(np.shape(v) == (0, 3) for v in loads.values())
+
+
 # --- errors -----------------------------------------------------------------------------------
 
 

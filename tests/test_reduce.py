@@ -482,14 +482,17 @@ def test_example_exports_reduce_to_the_coefficients_put_in(example_settings):
 
 def test_example_regenerates_byte_identical(tmp_path):
     """write_example reproduces the committed cfd_exports/ data exactly, file for file (every
-    export and cases.csv; a README beside them is documentation, not data)."""
-    written = write_example(tmp_path)
+    export, report file and cases.csv of both forms; READMEs and the second form's config.yaml
+    beside them are written by hand)."""
+    written = sorted(p.relative_to(tmp_path).as_posix() for p in write_example(tmp_path))
     committed = sorted(
-        p.name for p in (ROOT / "cfd_exports").iterdir() if p.suffix in {".frp", ".csv"}
+        p.relative_to(ROOT / "cfd_exports").as_posix()
+        for p in (ROOT / "cfd_exports").rglob("*")
+        if p.is_file() and p.suffix in {".frp", ".csv", ".out"}
     )
-    assert sorted(p.name for p in written) == committed
-    for path in written:
-        assert path.read_bytes() == (ROOT / "cfd_exports" / path.name).read_bytes(), path.name
+    assert written == committed
+    for name in written:
+        assert (tmp_path / name).read_bytes() == (ROOT / "cfd_exports" / name).read_bytes(), name
 
 
 # --- properties -----------------------------------------------------------------------------

@@ -65,7 +65,15 @@ def _fit(name: str) -> FitResult:
 @pytest.fixture(scope="module")
 def document():
     cases = [
-        {"case": f"c{i}", "file": f"c{i}.frp", "sha256": "0" * 64, "alpha_deg": a, "mach": m}
+        {
+            "case": f"c{i}",
+            "file": f"c{i}.frp",
+            "sha256": "0" * 64,
+            "alpha_deg": a,
+            "mach": m,
+            "converged": True,
+            "convergence": {},
+        }
         for i, (a, m) in enumerate([(0.0, 0.2), (2.5, 0.45), (5.0, 0.7)])
     ]
     reference = {"area": 0.04645152, "length": 0.1524, "moment_center": [1.524, 0.0, 0.0]}
@@ -73,7 +81,10 @@ def document():
     fits = {name: _fit(name) for name in ("CL", "CD", "CM")}
     settings = load_settings(yaml.safe_load((ROOT / "config.yaml").read_text()))
     dynamic = dynamic_block(settings.geometry, settings.geometry_text, settings.damping)
-    doc = coefficients_document(fits, cases, reference, text, half_domain=True, dynamic=dynamic)
+    convergence = {"window": 200, "max_relative_drift": 0.005, "on_failure": "stop"}
+    doc = coefficients_document(
+        fits, cases, reference, text, half_domain=True, dynamic=dynamic, convergence=convergence
+    )
     validate_coefficients(doc)
     return doc
 

@@ -107,6 +107,9 @@ class AeroModel:
     def __setattr__(self, name: str, value: Any) -> None:
         raise AttributeError(f"AeroModel is immutable; cannot set {name!r}")
 
+    def __delattr__(self, name: str) -> None:
+        raise AttributeError(f"AeroModel is immutable; cannot delete {name!r}")
+
     def __repr__(self) -> str:
         return f"AeroModel({self._source!r}, schema_version={self._document['schema_version']!r})"
 
@@ -232,7 +235,7 @@ class AeroModel:
         if high_mach:
             worst = mach if xp is math else mach[~((mach >= 0) & (mach < 1))].flat[0]
             raise EvaluationError(
-                f"Mach {worst!r} is outside [0, 1): the model is subsonic (Prandtl-Glauert)"
+                f"Mach {float(worst)!r} is outside [0, 1): the model is subsonic (Prandtl-Glauert)"
             )
         if rates and velocity is None:
             raise EvaluationError(
@@ -267,7 +270,10 @@ def _array(value) -> np.ndarray:
     return np.asarray(value, float)
 
 
-_NUMBER_TYPES = frozenset((float, int, type(None)))
+#: Python and NumPy scalar types: these take the fast scalar path and give floats back.
+_NUMBER_TYPES = frozenset(
+    (float, int, type(None), np.float64, np.float32, np.float16, np.int64, np.int32)
+)
 
 
 def _all_numbers(*values) -> bool:

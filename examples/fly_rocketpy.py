@@ -1,0 +1,178 @@
+"""Fly the example vehicle in RocketPy with tvcaero's aerodynamic model and plot the trajectory.
+
+    python examples/fly_rocketpy.py [output.png] [--coefficients fits/coefficients.json]
+                                    [--wind 0]
+
+Needs the optional extra: ``pip install -e '.[rocketpy]'``. The vehicle is
+``examples/data/vehicle.yaml`` with the made-up motor ``examples/data/thrust_curve.csv`` (see
+``examples/data/README.md``); its only aerodynamics is the tvcaero surface
+(:mod:`tvcaero.export.rocketpy`), placed at the centre of dry mass; RocketPy's own drag curves
+are zero. The atmosphere is the ICAO standard atmosphere the model uses, with an optional
+constant wind from the west. The flight ends at apogee. The plot (altitude and Mach number
+against time) is written with matplotlib's Agg backend and no time stamp, so the same inputs
+give the same file.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import warnings
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+ROOT = Path(__file__).resolve().parent.parent
+DATA = ROOT / "examples" / "data"
+COEFFICIENTS = ROOT / "fits" / "coefficients.json"
+NOSE_TIP = 0.0  # the rocket's coordinates: origin at the nose tip, axis from nose to tail
+
+
+def load_vehicle(path: Path = DATA / "vehicle.yaml") -> dict[str, Any]:
+    """The vehicle's mass properties, with the thrust curve's path made absolute."""
+    vehicle = yaml.safe_load(path.read_text())
+    vehicle["motor"]["thrust_curve"] = str(path.parent / vehicle["motor"]["thrust_curve"])
+    return vehicle
+
+
+def build_environment(wind_u: Any = 0.0, wind_v: Any = 0.0):
+    """Sea level, ICAO standard atmosphere, the given wind (east, north components [m/s])."""
+    from rocketpy import Environment
+
+    from tvcaero.export.rocketpy import set_icao_atmosphere
+
+    environment = Environment(latitude=0.0, longitude=0.0, elevation=0.0)
+    set_icao_atmosphere(environment, wind_u=wind_u, wind_v=wind_v)
+    return environment
+
+
+def build_rocket(vehicle: dict[str, Any], coefficients: str | Path = COEFFICIENTS):
+    """The RocketPy rocket of `vehicle` with the tvcaero surface as its only aerodynamics.
+
+    Returns (rocket, surface). No nose cone, fins or tail; both drag curves are 0 (the surface
+    carries the wind-axis drag); rail buttons for the launch."""
+    from rocketpy import Rocket, SolidMotor
+
+    from tvcaero.export.rocketpy import add_to_rocket
+
+    spec, grains = vehicle["motor"], vehicle["motor"]["grains"]
+    motor = SolidMotor(
+        thrust_source=spec["thrust_curve"],
+        dry_mass=spec["dry_mass"],
+        dry_inertia=tuple(spec["dry_inertia"]),
+        nozzle_radius=spec["nozzle_radius"],
+        throat_radius=spec["throat_radius"],
+        grain_number=grains["number"],
+        grain_density=grains["density"],
+        grain_outer_radius=grains["outer_radius"],
+        grain_initial_inner_radius=grains["initial_inner_radius"],
+        grain_initial_height=grains["initial_height"],
+        grain_separation=grains["separation"],
+        grains_center_of_mass_position=grains["center_of_mass_from_nozzle"],
+        center_of_dry_mass_position=spec["center_of_dry_mass_from_nozzle"],
+        nozzle_position=0.0,
+        coordinate_system_orientation="nozzle_to_combustion_chamber",
+    )
+    airframe = vehicle["rocket_without_motor"]
+    rocket = Rocket(
+        radius=vehicle["radius"],
+        mass=airframe["mass"],
+        inertia=tuple(airframe["inertia"]),
+        power_off_drag=0,
+        power_on_drag=0,
+        center_of_mass_without_motor=airframe["center_of_mass_from_nose"],
+        coordinate_system_orientation="nose_to_tail",
+    )
+    rocket.add_motor(motor, position=NOSE_TIP + spec["nozzle_from_nose"])
+    buttons = vehicle["rail_buttons_from_nose"]
+    rocket.set_rail_buttons(
+        upper_button_position=NOSE_TIP + buttons["upper"],
+        lower_button_position=NOSE_TIP + buttons["lower"],
+    )
+    surface = add_to_rocket(rocket, coefficients, nose_tip_position=NOSE_TIP)
+    return rocket, surface
+
+
+def fly(rocket, environment, vehicle: dict[str, Any], **options):
+    """A RocketPy ``Flight`` from the vehicle's launch rail to apogee."""
+    from rocketpy import Flight
+
+    launch = vehicle["launch"]
+    settings = {"terminate_on_apogee": True, "max_time_step": 0.05, "rtol": 1e-6} | options
+    return Flight(
+        rocket=rocket,
+        environment=environment,
+        rail_length=launch["rail_length"],
+        inclination=launch["inclination_deg"],
+        heading=launch["heading_deg"],
+        **settings,
+    )
+
+
+def plot_trajectory(flight, path: Path) -> None:
+    """Altitude above the pad and Mach number against time, on two panels, as a PNG."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    time = np.asarray(flight.time, dtype=float)
+    altitude = np.asarray(flight.z(time), dtype=float) - flight.env.elevation
+    mach = np.asarray(flight.mach_number(time), dtype=float)
+    burnout = flight.rocket.motor.burn_out_time
+    fig, (top, bottom) = plt.subplots(2, 1, sharex=True, figsize=(7.0, 6.0), layout="constrained")
+    top.plot(time, altitude, color="C0")
+    top.set_ylabel("Altitude above the pad (m)")
+    top.set_title(
+        f"RocketPy with tvcaero aerodynamics: apogee {flight.apogee - flight.env.elevation:.0f} m"
+        f" at {flight.apogee_time:.1f} s, max Mach {flight.max_mach_number:.3f}"
+    )
+    bottom.plot(time, mach, color="C1")
+    bottom.set_ylabel("Mach number")
+    bottom.set_xlabel("Time (s)")
+    for axis in (top, bottom):
+        axis.axvline(burnout, color="0.5", linestyle="--", linewidth=0.8)
+        axis.grid(True, linewidth=0.4)
+    top.annotate("burnout", (burnout, 0.0), xytext=(4, 4), textcoords="offset points")
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=120, metadata={"Software": None})
+    plt.close(fig)
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument(
+        "output", nargs="?", type=Path, default=ROOT / "examples" / "trajectory.png"
+    )
+    parser.add_argument("--coefficients", type=Path, default=COEFFICIENTS)
+    parser.add_argument("--wind", type=float, default=0.0, help="wind toward the east [m/s]")
+    args = parser.parse_args(argv)
+
+    from tvcaero.errors import TvcaeroError
+    from tvcaero.model import ExtrapolationWarning
+
+    try:
+        vehicle = load_vehicle()
+        rocket, _ = build_rocket(vehicle, args.coefficients)
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always", ExtrapolationWarning)
+            flight = fly(rocket, build_environment(wind_u=args.wind), vehicle)
+    except TvcaeroError as error:
+        print(f"error: {error}", file=sys.stderr)
+        return 1
+    for message in sorted({str(w.message) for w in caught if w.category is ExtrapolationWarning}):
+        print(f"note: {message}")
+    plot_trajectory(flight, args.output)
+    print(
+        f"apogee {flight.apogee - flight.env.elevation:.1f} m above the pad at "
+        f"{flight.apogee_time:.2f} s; max Mach {flight.max_mach_number:.4f} at "
+        f"{flight.max_mach_number_time:.2f} s; rail exit {flight.out_of_rail_velocity:.1f} m/s"
+    )
+    print(f"wrote {args.output}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

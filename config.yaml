@@ -37,3 +37,6 @@ convergence:                   # report-file histories
   window: 200                  # average over the last N iterations or time steps
   max_relative_drift: 0.005    # relative change of the window mean between its halves; above it the case fails
   on_failure: stop             # or warn: keep the case, flagged in fits/cases.csv and crossed out in the figures
+tables:                        # lookup tables in fits/tables/ (a regular Mach x alpha grid; negative alpha by symmetry)
+  alpha_deg: {min: -5, max: 5, step: 0.5}
+  mach: {min: 0.2, max: 0.7, step: 0.05}

@@ -24,12 +24,14 @@ def _schema_keys(schema, prefix=""):
     return keys
 
 
-def _config_keys(node, prefix=""):
+def _config_keys(node, schema, prefix=""):
+    """The config's keys, down to the schema's leaves (a leaf may hold a mapping)."""
     keys = set()
     for name, value in node.items():
         path = f"{prefix}{name}"
-        nested = isinstance(value, dict) and value
-        keys |= _config_keys(value, path + ".") if nested else {path}
+        sub = schema.get("properties", {}).get(name, {})
+        nested = isinstance(value, dict) and "properties" in sub
+        keys |= _config_keys(value, sub, path + ".") if nested else {path}
     return keys
 
 
@@ -41,7 +43,7 @@ def test_readme_config_table_matches_the_schema():
 
 def test_shipped_config_sets_every_schema_key():
     shipped = yaml.safe_load((ROOT / "config.yaml").read_text())
-    assert _config_keys(shipped) == _schema_keys(SCHEMA)
+    assert _config_keys(shipped, SCHEMA) == _schema_keys(SCHEMA)
 
 
 def test_every_schema_key_is_described():

@@ -49,6 +49,7 @@ FIGURE_CAPTIONS = {
     "fig8_lift_moment_surfaces": "../report/fig8.rst",
     "convergence": "../report/convergence.rst",
 }
+TABLE_FILES = ["CL_mach_alpha.csv", "CD_mach_alpha.csv", "CM_mach_alpha.csv", "coefficients_long.csv"]
 FIGURE_FILES = [f"{name}.{ext}" for name in FIGURE_CAPTIONS for ext in ("png", "pdf")]
 
 

@@ -36,3 +36,17 @@ rule figures:
         "build/logs/figures.log",
     script:
         "../scripts/figures.py"
+
+
+rule lookup_tables:
+    """Mach x alpha lookup tables and the long table for table-driven simulators."""
+    input:
+        coefficients=rules.fit.output.coefficients,
+    output:
+        expand("build/tables/{file}", file=TABLE_FILES),
+    log:
+        "build/logs/lookup_tables.log",
+    params:
+        grid=SETTINGS.tables,
+    script:
+        "../scripts/lookup_tables.py"

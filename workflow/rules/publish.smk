@@ -4,6 +4,7 @@ rule publish:
     input:
         rules.fit.output,
         rules.figures.output,
+        rules.lookup_tables.output,
     output:
         report(
             "fits/coefficients.json",
@@ -19,6 +20,7 @@ rule publish:
         "fits/regression_table.md",
         "fits/regression_table.tex",
         [published_figure(file) for file in FIGURE_FILES],
+        expand("fits/tables/{file}", file=TABLE_FILES),
     log:
         "build/logs/publish.log",
     params:

@@ -37,6 +37,14 @@ $defs:
         items: {$ref: "#/$defs/quantity"}
         minItems: 3
         maxItems: 3
+  grid_axis:
+    type: object
+    additionalProperties: false
+    required: [min, max, step]
+    properties:
+      min: {type: number, description: First grid value.}
+      max: {type: number, description: Last grid value; max - min must be a whole number of steps.}
+      step: {type: number, exclusiveMinimum: 0, description: Grid spacing.}
   quantity:
     type: string
     description: A number followed by a unit, e.g. "0.5 ft" or "101325 Pa".
@@ -205,3 +213,17 @@ properties:
         enum: [stop, warn]
         default: stop
         description: stop the run on an unconverged case, or keep it, flagged in fits/cases.csv and drawn with a distinct marker.
+  tables:
+    type: object
+    description: The regular Mach x alpha grid of the lookup tables in fits/tables/ (negative alpha by symmetry).
+    additionalProperties: false
+    default: {}
+    properties:
+      alpha_deg:
+        $ref: "#/$defs/grid_axis"
+        description: Angle-of-attack axis [deg].
+        default: {min: -5, max: 5, step: 0.5}
+      mach:
+        $ref: "#/$defs/grid_axis"
+        description: Mach axis [-]; below 1.
+        default: {min: 0.2, max: 0.7, step: 0.05}

@@ -71,6 +71,7 @@ class Settings:
     report_definitions: dict[str, dict[str, Any]]
     fluent_reference: dict[str, float] | None
     convergence: dict[str, Any]
+    tables: dict[str, dict[str, float]]
 
     def reduction_params(self) -> dict[str, Any]:
         """The values the per-case reduction needs, as plain data for Snakemake ``params:``."""
@@ -162,7 +163,22 @@ def load_settings(config: dict[str, Any]) -> Settings:
         report_definitions=_report_definitions(config["report_definitions"]),
         fluent_reference=_fluent_reference(config),
         convergence=dict(config["convergence"]),
+        tables=_tables(config["tables"]),
     )
+
+
+def _tables(tables: dict[str, dict[str, float]]) -> dict[str, dict[str, float]]:
+    """The lookup-table grid, checked: whole numbers of steps, Mach below 1."""
+    from .export.lookup import grid_axis
+
+    for name, axis in tables.items():
+        try:
+            grid_axis(axis["min"], axis["max"], axis["step"], name)
+        except ValueError as e:
+            raise ConfigError(str(e)) from e
+    if tables["mach"]["max"] >= 1 or tables["mach"]["min"] < 0:
+        raise ConfigError("tables.mach: the grid must lie in [0, 1): the model is subsonic")
+    return {name: dict(axis) for name, axis in tables.items()}
 
 
 def _report_definitions(definitions: dict[str, dict[str, Any]]) -> dict[str, dict[str, Any]]:

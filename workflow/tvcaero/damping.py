@@ -149,6 +149,19 @@ class FinSetDamping:
         """(C_l)_p at roll rate p [rad/s] (see :func:`roll_damping`); + 0.0 turns −0.0 into 0."""
         return -self.roll_constant * roll_rate / (velocity * (1.0 - mach**2) ** 0.5) + 0.0
 
+    def derivatives(self, mach, x_cg):
+        """The rate derivatives at zero rate per non-dimensional rate, q̂ = q·d/(2V) and
+        p̂ = p·d/(2V) (the DATCOM, JSBSim and RocketPy form): (∂C_L/∂q̂, ∂C_M/∂q̂, ∂C_l/∂p̂).
+
+        From Eqs 10–14 at small rates: ∂C_L/∂q̂ = 2·C_Nα·x_AC/d, ∂C_M/∂q̂ = 2·C_Nα·(x_AC/d)²
+        (positive: restoring; the standard C_mq is its negative) and ∂C_l/∂p̂ = −2·K/(β·d), K the
+        roll constant 2π·N·Σ/(S_ref·d). None depends on V.
+        """
+        arm = (self.aerodynamic_center - x_cg) / self.reference_length
+        lift = 2.0 * self.normal_force_slope(mach) * arm
+        roll = -2.0 * self.roll_constant / ((1.0 - mach**2) ** 0.5 * self.reference_length)
+        return lift, lift * arm, roll
+
 
 def fin_set_normal_force_slope(
     fin: FinGeometry,

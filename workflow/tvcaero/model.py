@@ -159,6 +159,19 @@ class AeroModel:
         cg = self._cg if x_cg is None else np.asarray(x_cg, float)
         return _broadcast(self._evaluate(alpha, mach, q, p, v, cg, np))
 
+    def rate_derivatives(self, mach, x_cg=None) -> dict[str, Any]:
+        """``CL_qhat``, ``CM_qhat``, ``Cl_phat``: the damping derivatives at zero rate per
+        non-dimensional rate q̂ = q·d/(2V), p̂ = p·d/(2V) [1/rad], for consumers that want
+        linear rate terms (DATCOM, JSBSim, RocketPy's LinearGenericSurface). CM_qhat is positive
+        (restoring, the project's sign); a standard-convention C_mq is −CM_qhat."""
+        scalar = _all_numbers(mach, x_cg)
+        mach = float(mach) if scalar else np.asarray(mach, float)
+        cg = self._cg if x_cg is None else (float(x_cg) if scalar else np.asarray(x_cg, float))
+        self._check(0.0, mach, 0.0, 0.0, None, math if scalar else np)
+        lift, moment, roll = self._damping.derivatives(mach, cg)
+        result = {"CL_qhat": lift, "CM_qhat": moment, "Cl_phat": roll}
+        return result if scalar else _broadcast(result)
+
     def loads(
         self, alpha_deg, velocity, altitude, pitch_rate=0.0, roll_rate=0.0, x_cg=None
     ) -> dict[str, Any]:

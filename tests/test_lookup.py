@@ -1,0 +1,93 @@
+"""fits/tables/: the lookup tables read back equal the evaluator at the grid points, and
+bilinear interpolation between them stays within the tolerance each file states."""
+
+from __future__ import annotations
+
+import csv
+import re
+import warnings
+
+import numpy as np
+import pytest
+
+from conftest import ROOT
+from tvcaero import AeroModel
+from tvcaero.export.lookup import GRID_FILES, LONG_FILE, bilinear, grid_axis
+
+TABLES = ROOT / "fits" / "tables"
+MODEL = AeroModel.from_json(ROOT / "fits" / "coefficients.json")
+
+
+def _read_grid(path):
+    lines = path.read_text().splitlines()
+    comments = [line for line in lines if line.startswith("#")]
+    rows = list(csv.reader(line for line in lines if not line.startswith("#")))
+    alpha = np.array([float(x) for x in rows[0][1:]])
+    mach = np.array([float(r[0]) for r in rows[1:]])
+    table = np.array([[float(x) for x in r[1:]] for r in rows[1:]])
+    return comments, mach, alpha, table
+
+
+@pytest.mark.parametrize("name", sorted(GRID_FILES))
+def test_grid_table_equals_the_model_at_its_points(name):
+    comments, mach, alpha, table = _read_grid(TABLES / GRID_FILES[name])
+    np.testing.assert_allclose(alpha, np.arange(-5, 5.25, 0.5))  # config.yaml's tables grid
+    np.testing.assert_allclose(mach, np.arange(0.2, 0.7001, 0.05))
+    m, a = np.meshgrid(mach, alpha, indexing="ij")
+    np.testing.assert_allclose(table, MODEL.coefficients(a, m)[name], rtol=1e-15, atol=0)
+    assert any("extrapolation policy" in c for c in comments)
+    assert any("S_ref = " in c and "d = " in c for c in comments)
+
+
+@pytest.mark.parametrize("name", sorted(GRID_FILES))
+def test_bilinear_interpolation_stays_within_the_stated_tolerance(name):
+    comments, mach, alpha, table = _read_grid(TABLES / GRID_FILES[name])
+    stated = float(re.search(r"stays within (\S+) \(absolute\)", "\n".join(comments)).group(1))
+    rng = np.random.default_rng(7)
+    at_mach, at_alpha = rng.uniform(0.2, 0.7, 4000), rng.uniform(-5, 5, 4000)
+    error = np.abs(bilinear(mach, alpha, table, at_mach, at_alpha)
+                   - MODEL.coefficients(at_alpha, at_mach)[name])
+    assert error.max() <= 1.05 * stated  # the statement comes from a 4×4 sub-grid per cell
+    assert stated < 2e-3  # and is small against coefficients of order 0.1–0.7
+
+
+def test_symmetry_in_the_tables():
+    """CL and CM odd, CD even in α (the α = 0 column is the middle one)."""
+    for name, sign in (("CL", -1), ("CD", 1), ("CM", -1)):
+        *_, table = _read_grid(TABLES / GRID_FILES[name])
+        np.testing.assert_allclose(table[:, ::-1], sign * table, rtol=1e-12, atol=1e-15)
+
+
+def test_long_table_rows_and_rate_derivatives():
+    lines = (TABLES / LONG_FILE).read_text().splitlines()
+    rows = list(csv.DictReader(line for line in lines if not line.startswith("#")))
+    assert len(rows) == 11 * 21
+    for row in rows[::37]:
+        mach, alpha = float(row["mach"]), float(row["alpha_deg"])
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            static = MODEL.coefficients(alpha, mach)
+            rates = MODEL.rate_derivatives(mach)
+        for key in ("CL", "CD", "CM"):
+            assert float(row[key]) == static[key]
+        for key in ("CL_qhat", "CM_qhat", "Cl_phat"):
+            assert float(row[key]) == rates[key]
+        assert row["extrapolated"] == "0"  # the shipped grid lies inside the fitted range
+
+
+def test_rate_derivatives_are_the_small_rate_slopes():
+    """∂C/∂q̂ from the evaluator's own rate terms at a small rate: q̂ = q d/(2V)."""
+    v, d, q = 180.0, MODEL.reference_length, 1e-4
+    terms = MODEL.coefficients(0.0, 0.5, pitch_rate=q, roll_rate=q, velocity=v)
+    derivatives = MODEL.rate_derivatives(0.5)
+    qhat = q * d / (2 * v)
+    assert terms["CL_q"] / qhat == pytest.approx(derivatives["CL_qhat"], rel=1e-6)
+    assert terms["CM_q"] / qhat == pytest.approx(derivatives["CM_qhat"], rel=1e-6)
+    assert terms["Cl_p"] / qhat == pytest.approx(derivatives["Cl_phat"], rel=1e-12)
+    assert derivatives["CM_qhat"] > 0 > derivatives["Cl_phat"]
+
+
+def test_grid_axis_rejects_uneven_steps():
+    np.testing.assert_allclose(grid_axis(0.2, 0.7, 0.05, "mach"), np.linspace(0.2, 0.7, 11))
+    with pytest.raises(ValueError, match="whole number of steps"):
+        grid_axis(0.2, 0.7, 0.3, "mach")

@@ -12,7 +12,8 @@ import pytest
 
 from conftest import ROOT
 from tvcaero import AeroModel
-from tvcaero.export.lookup import GRID_FILES, LONG_FILE, bilinear, grid_axis
+from tvcaero.config import grid_axis
+from tvcaero.export.lookup import GRID_FILES, LONG_FILE, bilinear
 
 TABLES = ROOT / "fits" / "tables"
 MODEL = AeroModel.from_json(ROOT / "fits" / "coefficients.json")
@@ -45,8 +46,10 @@ def test_bilinear_interpolation_stays_within_the_stated_tolerance(name):
     stated = float(re.search(r"stays within (\S+) \(absolute\)", "\n".join(comments)).group(1))
     rng = np.random.default_rng(7)
     at_mach, at_alpha = rng.uniform(0.2, 0.7, 4000), rng.uniform(-5, 5, 4000)
-    error = np.abs(bilinear(mach, alpha, table, at_mach, at_alpha)
-                   - MODEL.coefficients(at_alpha, at_mach)[name])
+    error = np.abs(
+        bilinear(mach, alpha, table, at_mach, at_alpha)
+        - MODEL.coefficients(at_alpha, at_mach)[name]
+    )
     assert error.max() <= 1.05 * stated  # the statement comes from a 4×4 sub-grid per cell
     assert stated < 2e-3  # and is small against coefficients of order 0.1–0.7
 

@@ -169,8 +169,6 @@ def load_settings(config: dict[str, Any]) -> Settings:
 
 def _tables(tables: dict[str, dict[str, float]]) -> dict[str, dict[str, float]]:
     """The lookup-table grid, checked: whole numbers of steps, Mach below 1."""
-    from .export.lookup import grid_axis
-
     for name, axis in tables.items():
         try:
             grid_axis(axis["min"], axis["max"], axis["step"], name)
@@ -301,3 +299,14 @@ def _frame(frame: dict[str, list[float]]) -> Frame:
             f"(their dot product is {freestream @ lift:.6g})"
         )
     return Frame(tuple(freestream.tolist()), tuple(lift.tolist()))  # type: ignore[arg-type]
+
+
+def grid_axis(minimum: float, maximum: float, step: float, name: str) -> np.ndarray:
+    """minimum, minimum + step, …, maximum; `maximum − minimum` must be a whole number of steps."""
+    count = (maximum - minimum) / step
+    if step <= 0 or count < 0 or abs(count - round(count)) > 1e-9:
+        raise ValueError(
+            f"tables.{name}: ({minimum:g} to {maximum:g}) is not a whole number of steps "
+            f"of {step:g}"
+        )
+    return np.round(minimum + step * np.arange(round(count) + 1), 12)

@@ -17,6 +17,7 @@ from typing import Any
 
 import numpy as np
 
+from ..config import grid_axis
 from ..files import write_atomic
 from ..model import AeroModel
 
@@ -39,17 +40,6 @@ LONG_COLUMNS = (
     ("Cl_phat", "1/rad, dCl/d(p d/2V), negative: opposes the roll"),
     ("extrapolated", "1 outside the fitted range, else 0"),
 )
-
-
-def grid_axis(minimum: float, maximum: float, step: float, name: str) -> np.ndarray:
-    """minimum, minimum + step, …, maximum; `maximum − minimum` must be a whole number of steps."""
-    count = (maximum - minimum) / step
-    if step <= 0 or count < 0 or abs(count - round(count)) > 1e-9:
-        raise ValueError(
-            f"tables.{name}: ({minimum:g} to {maximum:g}) is not a whole number of steps "
-            f"of {step:g}"
-        )
-    return np.round(minimum + step * np.arange(round(count) + 1), 12)
 
 
 def write_tables(

@@ -103,6 +103,8 @@ def parse_blocks(text: str, path: str = "<text>") -> list[Block]:
 
 
 def _match_title(line: str) -> tuple[str, str, re.Match[str]] | None:
+    if not line.startswith(("Forces", "Moments")):  # most lines: skip the four patterns
+        return None
     for kind, form, pattern in _TITLES:
         match = pattern.match(line)
         if match:

@@ -99,6 +99,7 @@ _FLUENT_ALIASES = {
 }
 
 
+@cache  # a transcript repeats its few labels thousands of times
 def fluent_label_units(label: str) -> tuple[float, float]:
     """Scale factors to SI of a Fluent unit label: (force in N per unit, length in m per unit).
 

@@ -26,9 +26,10 @@ atan2(v_x, v_z) of the surface's velocity relative to the air in body axes, rate
 1. They receive the Mach number but not the airspeed V, which the rate terms need (α_q = atan(q
    x_AC/V), (C_l)_p ∝ p/V); V is not recoverable from Mach and Reynolds without the altitude.
 2. ``GenericSurface.compute_forces_and_moments`` turns the aerodynamic-frame vector
-   [Q, −L, −D] into body axes with R_x(α)·R_y(β), which is the rotation by −α: at α = 10° the
-   force of a pure ``cD`` points 20° away from the flight path (checked numerically on RocketPy
-   1.13), so a wind-axis C_D cannot be fed through it as it stands.
+   [Q, −L, −D] into body axes with R_x(α)·R_y(β), which puts the drag along the flow mirrored
+   about the body axis, (0, sin α, −cos α) for β = 0, instead of along the flow: at α = 10° the
+   force of a pure ``cD`` makes 20° with the flight path (checked numerically on RocketPy 1.13;
+   the same code is in 1.7), so a wind-axis C_D cannot be fed through it as it stands.
 
 :class:`TvcaeroSurface` therefore subclasses ``GenericSurface`` (so that RocketPy treats it as
 one: it is skipped in the static-margin computation, and ``Flight`` calls its
@@ -71,16 +72,16 @@ base class as ``reference_area`` and ``reference_length``.
 Where the surface sits, the moving CG and the damping counted once
 ------------------------------------------------------------------
 ``Flight`` evaluates each surface at its own velocity v_CDM + ω × r (r from the rocket's centre
-of dry mass, CDM) and takes the moments it returns about the CDM (it adds cp × F in the base
-class); the equations of motion then transfer them, with the total force, to the instantaneous
-centre of mass, as rigid-body mechanics requires. :func:`add_to_rocket` places the surface **at
-the CDM** (the CG at burnout, motor casing included) and builds it with the model's moment
-centre there, ``x_cg = x_CDM``:
+of dry mass, CDM, which is the point its state describes) and takes the moments a surface
+returns as moments about the CDM (``GenericSurface`` adds cp × F for a surface placed off it);
+its equations of motion then move them, with the total force, to the instantaneous centre of
+mass. :func:`add_to_rocket` places the surface **at the CDM** (the CG at burnout, motor case
+included) and builds it with the model's moment centre there, ``x_cg = x_CDM``:
 
 - the static moment is the JSON's C_M about ``cg_from_nose`` (the full-motor CG, x_ref)
-  transferred by the model itself, C_M' = C_M + (x_ref − x_CDM)/d·(C_L cos α + C_D sin α); with
-  RocketPy's own transfer from the CDM to the instantaneous CG the static moment about the
-  current CG is exactly ``AeroModel.loads(..., x_cg=x_CG(t))`` at every instant;
+  transferred by the model itself, C_M' = C_M + (x_ref − x_CDM)/d·(C_L cos α + C_D sin α);
+  moved on to the current CG by rigid-body transfer it is exactly
+  ``AeroModel.loads(..., x_cg=x_CG(t))`` at every instant (tested);
 - the pitch-damping arm is x_AC = x_fin AC − x_CDM, and α is the CDM's. In the coast (the CG is
   the CDM) RocketPy applies exactly the model about the current CG. While the motor burns, the
   fins' local angle α + q·x_AC/V is still exact to first order (the arm and the point of α move
@@ -88,14 +89,25 @@ centre there, ``x_cg = x_CDM``:
   about the moving CG is that the *non-fin* (nose and body) share of the static lift sees the
   angle of attack at the CDM instead of at the CG: ΔC_M ≈ (C_Mα − C_Nα,fins·x_AC/d)·q·(x_CDM −
   x_CG)/V about the CG (C_Mα restoring, per rad), with the matching ΔC_L. For the example
-  vehicle (x_CG 60.0 → 55.0 in) that is at most about 10 % of the pitch-damping moment, early
-  in the burn, and zero after burnout;
+  vehicle (x_CG 60.0 → 55.0 in) that is about 10 % of the pitch-damping moment at ignition, 3 %
+  after the 2-s boost and zero after burnout (tested);
 - the surface's velocity is the CDM's (r = 0), so RocketPy adds no implicit ω × r damping: the
   model's rate terms are the only damping, and they already contain the fins. The rocket must
   therefore get no RocketPy fins, nose or tail, and ``power_off_drag = power_on_drag = 0``
   (RocketPy's drag is an axial force added on top of the surfaces; here the surface carries
   the wind-axis drag). Consequence: on the launch rail, where RocketPy applies only its own
-  drag curve, the rocket flies without drag (about 0.1 % of the thrust at rail exit).
+  drag curve, the rocket slides without drag (about 0.1 % of the thrust at rail exit).
+
+A RocketPy issue, not tvcaero's (RocketPy 1.7 to 1.13, ``Flight.u_dot_generalized``): the
+equations of motion use ``Rocket.com_to_cdm_function`` — the CDM's position relative to the CM
+(it is + toward the nose while an aft motor burns) — as the CM's position relative to the CDM.
+While the motor burns, every surface's force (RocketPy's own fins alike) is therefore moved to
+the CM mirrored through the CDM, 2·x_CDM − x_CG, instead of x_CG: for the example at ignition the
+restoring moment RocketPy integrates is about 2.4 times the model's about the true CG (the CG is
+0.126 m = 0.83 d aft of the CDM); the error shrinks with the propellant and vanishes at burnout.
+No fixed surface position can undo it (the surface is not told the time). The tests pin the
+surface's loads about the CDM, which are right, and keep RocketPy's transfer as an expected
+failure (``test_rocketpy_moves_the_cdm_moments_to_the_cm``).
 
 :func:`rocketpy_surface` builds the surface about any point (default: the JSON's
 ``cg_from_nose``) and :func:`surface_position` gives where to put it; placed anywhere else than
@@ -358,7 +370,7 @@ def set_icao_atmosphere(environment: Any, wind_u: Any = 0.0, wind_v: Any = 0.0) 
     RocketPy's density and speed of sound are the model's to rounding.
 
     RocketPy's own ``"standard_atmosphere"`` differs from it by up to 2e-4 in density and
-    2e-3 in speed of sound below 5 km (RocketPy 1.13). `wind_u`, `wind_v` (east, north [m/s])
+    0.2 % in speed of sound at 3–5 km (RocketPy 1.13). `wind_u`, `wind_v` (east, north [m/s])
     take anything ``Environment.set_atmospheric_model(type="custom_atmosphere")`` does: a
     number, or a list of (height above sea level [m], speed [m/s]) pairs.
     """

@@ -1,0 +1,49 @@
+"""Parser throughput on a large transcript, against reading the same file with ``str.split``.
+
+The transcript is the bundled example's tables (every case's Forces report) repeated until the
+file is about 50 MB, as a long run that printed its tables many times would be. Prints MB/s of
+``tvcaero.fluent.read_blocks`` and of ``Path.read_text().split()`` measured in the same run, and
+their ratio.
+"""
+
+from __future__ import annotations
+
+import tempfile
+import time
+from pathlib import Path
+
+from tvcaero.example import example_cases, half_model_tables
+from tvcaero.fluent import read_blocks
+
+TARGET_BYTES = 50_000_000
+
+
+def best_of(function, repeats: int = 3) -> float:
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        function()
+        times.append(time.perf_counter() - start)
+    return min(times)
+
+
+def main() -> None:
+    one_pass = "".join(
+        half_model_tables(case) + "\n> /report/forces/wall-forces\n" for case in example_cases()
+    )
+    text = one_pass * (TARGET_BYTES // len(one_pass) + 1)
+    with tempfile.TemporaryDirectory() as directory:
+        path = Path(directory) / "run.trn"
+        path.write_text(text)
+        size = path.stat().st_size / 1e6
+        blocks = len(read_blocks(path))
+        parse = best_of(lambda: read_blocks(path))
+        split = best_of(lambda: path.read_text().split())
+    print(
+        f"parser: {size:.1f} MB transcript, {blocks} tables: read_blocks {size / parse:.1f} MB/s, "
+        f"str.split {size / split:.1f} MB/s, ratio {parse / split:.1f}x slower than str.split"
+    )
+
+
+if __name__ == "__main__":
+    main()

@@ -212,3 +212,98 @@ def test_lint_reports_only_the_conda_notice(tmp_path):
     lints = re.findall(r"^\s+\* (.+?):?$", result.stdout + result.stderr, flags=re.M)
     assert lints, "the linter printed nothing: has its output format changed?"
     assert set(lints) == {"Specify a conda environment or container for each rule."}
+
+
+# --- the report-file form of the example (cfd_exports/report_files/) ---------------------------
+
+REPORT_CONFIG = "cfd_exports/report_files/config.yaml"
+REPORT_QUANTITIES = ("drag-force", "lift-force", "cm-pitch")
+
+
+@pytest.fixture(scope="module")
+def report_files_run(tmp_path_factory) -> Path:
+    """A copy of the workflow run once with `--configfile cfd_exports/report_files/config.yaml`."""
+    directory = copy_workflow(tmp_path_factory.mktemp("report-files"))
+    result = snakemake(directory, "--configfile", REPORT_CONFIG)
+    assert result.returncode == 0, result.stderr[-4000:]
+    return directory
+
+
+def _fits(directory: Path) -> dict[str, bytes]:
+    return {
+        p.relative_to(directory).as_posix(): p.read_bytes()
+        for p in sorted((directory / "fits").rglob("*"))
+        if p.is_file()
+    }
+
+
+def test_report_file_run_publishes_convergence_statistics(report_files_run):
+    """18 converged cases with per-quantity window statistics (window 401–600 of 600
+    iterations, 200 samples), the provenance summary, the convergence figure, and the same
+    coefficients as the Forces-report form committed in fits/ (to 1e-6)."""
+    directory = report_files_run
+    cases = pd.read_csv(directory / "fits/cases.csv")
+    assert len(cases) == 18
+    assert cases["converged"].tolist() == [True] * 18
+    assert (cases["max_drift"] < 0.005).all()
+    for name in REPORT_QUANTITIES:
+        for key in ("mean", "std", "drift", "first", "last", "samples"):
+            assert f"{name}_{key}" in cases.columns, f"{name}_{key}"
+        assert cases[f"{name}_samples"].tolist() == [200] * 18
+        assert cases[f"{name}_first"].tolist() == [401] * 18
+        assert cases[f"{name}_last"].tolist() == [600] * 18
+        assert (cases[f"{name}_drift"] <= cases["max_drift"]).all()
+    # half model at the case's wind axes: the full rocket's drag is twice the window mean
+    assert cases["drag_n"].to_numpy() == pytest.approx(2 * cases["drag-force_mean"], rel=1e-12)
+    assert cases["lift_n"].to_numpy() == pytest.approx(
+        2 * cases["lift-force_mean"], rel=1e-9, abs=1e-12
+    )
+    committed = pd.read_csv(ROOT / "fits/cases.csv")
+    by_case = committed.assign(case=committed["case"].str.removesuffix(".frp")).set_index("case")
+    mine = cases.set_index("case").loc[by_case.index]
+    for name in ("CL", "CD", "CM"):
+        assert mine[name].to_numpy() == pytest.approx(by_case[name].to_numpy(), rel=1e-6), name
+    document = json.loads((directory / "fits/coefficients.json").read_text())
+    convergence = document["provenance"]["convergence"]
+    assert convergence["cases_with_histories"] == 18
+    assert convergence["unconverged_cases"] == []
+    assert (convergence["window"], convergence["max_relative_drift"]) == (200, 0.005)
+    assert convergence["on_failure"] == "stop"
+    assert convergence["largest_drift"] == pytest.approx(cases["max_drift"].max(), rel=1e-12)
+    figure = directory / "fits/figures/convergence.png"
+    assert figure.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_drifting_history_stops_the_run_and_warn_keeps_it_flagged(report_files_run, tmp_path):
+    """The last 100 rows of one drag history ×1.05: the window's halves differ by 0.05·D and
+    its mean is 1.025·D (lift ≈ 0 at α = 0), so drift = 0.05/1.025 ≈ 0.0488 > 0.005. The run
+    stops naming the file, the quantity and the drift, and fits/ is untouched; with
+    convergence.on_failure: warn it succeeds with that case flagged."""
+    directory = tmp_path / "w"
+    shutil.copytree(report_files_run, directory, symlinks=True)
+    before = _fits(directory)
+    export = directory / "cfd_exports/report_files/alpha0_mach0.4/drag-rfile.out"
+    lines = export.read_text().splitlines(keepends=True)
+    assert lines[-100].startswith("501 ") and lines[-1].startswith("600 ")
+    drifted = [f"{s} {float(v) * 1.05:.16g}\n" for s, v in (line.split() for line in lines[-100:])]
+    export.write_text("".join(lines[:-100] + drifted))
+
+    result = snakemake(directory, "--configfile", REPORT_CONFIG)
+    assert result.returncode != 0
+    assert "alpha0_mach0.4/drag-rfile.out" in result.stderr, result.stderr[-3000:]
+    assert "'drag-force' is not converged" in result.stderr
+    assert re.search(r"moved by 0\.048[78]", result.stderr), result.stderr[-3000:]
+    assert _fits(directory) == before
+
+    (directory / "warn.yaml").write_text("convergence:\n  on_failure: warn\n")
+    result = snakemake(directory, "--configfile", REPORT_CONFIG, "warn.yaml")
+    assert result.returncode == 0, result.stderr[-3000:]
+    cases = pd.read_csv(directory / "fits/cases.csv").set_index("case")
+    assert not cases.loc["alpha0_mach0.4", "converged"]
+    assert cases.loc["alpha0_mach0.4", "drag-force_drift"] == pytest.approx(0.05 / 1.025, rel=1e-4)
+    assert cases.drop(index="alpha0_mach0.4")["converged"].all()
+    convergence = json.loads((directory / "fits/coefficients.json").read_text())["provenance"][
+        "convergence"
+    ]
+    assert convergence["unconverged_cases"] == ["alpha0_mach0.4"]
+    assert convergence["on_failure"] == "warn"

@@ -30,7 +30,8 @@ from .units import fluent_label_units
 
 Vector = tuple[float, float, float]
 
-_NUMBER_RE = re.compile(r"^[+-]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)?$")
+#: A number as Fluent prints one (%g): no NaN, no digit separators, ASCII digits only.
+NUMBER = re.compile(r"^[+-]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)?$")
 _TRIPLE = r"\(([^()]*)\)"
 _TITLES = (
     ("force", "vector", re.compile(r"^Forces$")),
@@ -222,7 +223,7 @@ def _parse_triple(text: str, fail) -> Vector:
 
 
 def _parse_number(token: str, fail) -> float:
-    value = float(token) if _NUMBER_RE.match(token) else math.nan
+    value = float(token) if NUMBER.match(token) else math.nan
     if not math.isfinite(value):
         raise fail(
             f"{token!r} is not a finite number; the solution diverged or the export is broken"

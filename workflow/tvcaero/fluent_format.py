@@ -96,5 +96,5 @@ def format_report_file(
     header = f'"{index_name}" "{columns[0]}{" etc.." if len(columns) > 1 else ""}"'
     lines = [f'"{title}"', header, "(" + " ".join(f'"{n}"' for n in names) + ")"]
     for step, row in zip(index, rows, strict=True):
-        lines.append(" ".join([f"{step:g}", *(f"{v:.{digits}g}" for v in row)]))
+        lines.append(" ".join([f"{step:.16g}", *(f"{v:.{digits}g}" for v in row)]))
     return "\n".join(lines) + "\n"

@@ -5,12 +5,14 @@ name), a quoted header line (``"Iteration" "cd-1 etc.."``), a parenthesised list
 names, then one row of numbers per iteration or time step. Steady files index by
 ``Iteration``, transient ones by ``Time Step`` with ``flow-time`` as a column; per-zone
 columns are named ``name(zone)``. Legacy force-monitor histories (``cd-1-history``) have no
-parenthesised line: their columns are the quoted header. Restarts repeat or go back in the
-index: the later row wins. Columns are addressed by name, never by position.
+parenthesised line: their columns are the quoted header. A restart goes back in the index: the
+rows it writes replace every earlier row from its first step on. Columns are addressed by name,
+never by position.
 """
 
 from __future__ import annotations
 
+import bisect
 import math
 import re
 from dataclasses import dataclass
@@ -19,6 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from .errors import FluentParseError
+from .fluent import NUMBER, decode
 
 _QUOTED = re.compile(r'"([^"]*)"')
 _ZONE_COLUMN = re.compile(r"^(?P<name>.+)\((?P<zone>[^()]*)\)$")
@@ -83,17 +86,27 @@ def parse_report_file(text: str, path: str = "<text>") -> ReportFile:
     index, rows = _rows(lines, first_row, len(names), path)
     if not index:
         raise FluentParseError("the report file has no rows of values", path, first_row + 1)
-    index_array = np.array(index)
     values = np.array(rows, dtype=float).reshape(len(index), len(names) - 1)
-    # restarts: keep the last row of each index, then sort by index
-    reversed_unique, positions = np.unique(index_array[::-1], return_index=True)
-    keep = len(index_array) - 1 - positions
-    return ReportFile(path, title, names[0], tuple(names[1:]), reversed_unique, values[keep])
+    keep = _after_restarts(index)
+    return ReportFile(path, title, names[0], tuple(names[1:]), np.array(index)[keep], values[keep])
+
+
+def _after_restarts(index: list[float]) -> list[int]:
+    """Rows that survive the restarts: a row whose step is not after the previous kept one
+    starts a restart from there, which replaces every earlier row from that step on (also the
+    abandoned run's tail beyond where the restart stopped)."""
+    kept: list[int] = []
+    steps: list[float] = []
+    for row, step in enumerate(index):
+        if steps and step <= steps[-1]:
+            cut = bisect.bisect_left(steps, step)
+            del kept[cut:], steps[cut:]
+        kept.append(row)
+        steps.append(step)
+    return kept
 
 
 def read_report_file(path: str | Path) -> ReportFile:
-    from .fluent import decode
-
     return parse_report_file(decode(Path(path).read_bytes()), str(path))
 
 
@@ -110,10 +123,12 @@ def _rows(lines: list[str], start: int, width: int, path: str):
                 path,
                 number,
             )
-        try:
-            numbers = [float(token) for token in tokens]
-        except ValueError as e:
-            raise FluentParseError(f"not a number in {line.strip()!r}", path, number) from e
+        bad = [token for token in tokens if not NUMBER.match(token)]
+        if bad:
+            diverged = bad[0].lower().lstrip("+-") in ("nan", "inf", "infinity")
+            what = "non-finite value (the solution diverged)" if diverged else "not a number"
+            raise FluentParseError(f"{what} {bad[0]!r} in {line.strip()!r}", path, number)
+        numbers = [float(token) for token in tokens]
         if not all(map(math.isfinite, numbers)):
             raise FluentParseError(
                 f"non-finite value in {line.strip()!r}: the solution diverged", path, number

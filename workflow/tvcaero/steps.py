@@ -49,7 +49,7 @@ def reduce_case_step(
         case,
         len(blocks),
         len(tables),
-        len(reports),
+        len(report_files),
     )
     flight = FlightState(**state)
     convergence = reports["convergence"]

@@ -110,8 +110,9 @@ def fly(rocket, environment, vehicle: dict[str, Any], **options):
     )
 
 
-def plot_trajectory(flight, path: Path) -> None:
-    """Altitude above the pad and Mach number against time, on two panels, as a PNG."""
+def plot_trajectory(flight, path: Path, mach_range: tuple[float, float] | None = None) -> None:
+    """Altitude above the pad and Mach number against time, on two panels, as a PNG;
+    `mach_range` (the model's fitted range) is shaded."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -126,10 +127,15 @@ def plot_trajectory(flight, path: Path) -> None:
     top.plot(time, altitude, color="C0")
     top.set_ylabel("Altitude above the pad (m)")
     top.set_title(
-        f"RocketPy with tvcaero aerodynamics: apogee {flight.apogee - flight.env.elevation:.0f} m"
-        f" at {flight.apogee_time:.1f} s, max Mach {flight.max_mach_number:.3f}"
+        "RocketPy with tvcaero aerodynamics\n"
+        f"apogee {flight.apogee - flight.env.elevation:.0f} m at {flight.apogee_time:.1f} s, "
+        f"max Mach {flight.max_mach_number:.3f}",
+        fontsize=11,
     )
     bottom.plot(time, mach, color="C1")
+    if mach_range is not None:
+        bottom.axhspan(*mach_range, color="C1", alpha=0.08, label="fitted Mach range")
+        bottom.legend(loc="upper right", frameon=False)
     bottom.set_ylabel("Mach number")
     bottom.set_xlabel("Time (s)")
     for axis in (top, bottom):
@@ -155,7 +161,7 @@ def main(argv: list[str] | None = None) -> int:
 
     try:
         vehicle = load_vehicle()
-        rocket, _ = build_rocket(vehicle, args.coefficients)
+        rocket, surface = build_rocket(vehicle, args.coefficients)
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always", ExtrapolationWarning)
             flight = fly(rocket, build_environment(wind_u=args.wind), vehicle)
@@ -164,7 +170,8 @@ def main(argv: list[str] | None = None) -> int:
         return 1
     for message in sorted({str(w.message) for w in caught if w.category is ExtrapolationWarning}):
         print(f"note: {message}")
-    plot_trajectory(flight, args.output)
+    validity = surface.model.document["validity"]["mach"]
+    plot_trajectory(flight, args.output, (validity["min"], validity["max"]))
     print(
         f"apogee {flight.apogee - flight.env.elevation:.1f} m above the pad at "
         f"{flight.apogee_time:.2f} s; max Mach {flight.max_mach_number:.4f} at "

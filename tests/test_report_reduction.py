@@ -1,4 +1,4 @@
-"""Cases reduced from report files and transcripts (`tvcaero.steps.reduce_case_step`), and the
+"""Cases reduced from report files and transcripts (`tvcaero.steps.reduce_case_record`), and the
 config of report definitions (`tvcaero.config`).
 
 Inputs are written to tmp_path with `tvcaero.fluent_format.format_report_file`, edited from
@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import copy
 import csv
-import json
 import logging
 import math
 import re
@@ -24,7 +23,7 @@ from conftest import ROOT
 from tvcaero.config import load_settings
 from tvcaero.errors import ConfigError, ConvergenceError, ReductionError
 from tvcaero.fluent_format import format_report_file
-from tvcaero.steps import reduce_case_step
+from tvcaero.steps import reduce_case_record
 
 DATA = Path(__file__).parent / "data" / "fluent-samples"
 TRN_2022 = DATA / "transcript-excerpt-fluent2022R2-adipatel28-airfoil-forces.txt"
@@ -89,17 +88,14 @@ def _write(path: Path, columns, rows, index=None, index_name="Iteration") -> str
 
 
 def _reduce(exports, reports, *, tmp_path, state=STATE, reduction=REDUCTION, case="c") -> dict:
-    output = tmp_path / f"{case}.json"
-    reduce_case_step(
+    return reduce_case_record(
         [str(p) for p in exports],
-        str(output),
         case=case,
         file=case,
         state=state,
         reduction=reduction,
         reports=reports,
     )
-    return json.loads(output.read_text())
 
 
 def _steady_case(tmp_path, drag=40.0, lift=20.0, pitch=-3.0, n=300, extra=()):

@@ -95,14 +95,25 @@ def test_second_run_changes_no_byte(run_copy):
     assert _hashes(run_copy) == before
 
 
+AGGREGATE_JOBS = ["all", "figures", "fit", "lookup_tables", "publish", "reduce_cases"]
+
+
+def _reduced_cases(directory: Path) -> str:
+    """The reduction job's summary line: how many cases it reduced and how many it reused."""
+    result = snakemake(directory)
+    assert result.returncode == 0, result.stderr[-3000:]
+    log = (directory / "build/logs/reduce_cases.log").read_text()
+    return re.search(r"\d+ cases: \d+ reduced, \d+ unchanged", log).group(0)
+
+
 def test_changed_export_reruns_only_its_chain(run_copy):
-    """Editing one export reruns that case's reduction and the aggregate steps, nothing else."""
+    """Editing one export reruns the reduction job, which reduces only that case (the others
+    come from its cache), and the aggregate steps."""
     directory = run_copy
     export = directory / "cfd_exports" / "alpha2.5_mach0.4.frp"
     export.write_text(export.read_text() + "\n")
-    assert _planned_jobs(directory) == sorted(
-        ["all", "figures", "fit", "publish", "reduce_case:alpha2.5_mach0.4.frp"]
-    )
+    assert _planned_jobs(directory) == AGGREGATE_JOBS
+    assert _reduced_cases(directory) == "18 cases: 1 reduced, 17 unchanged"
 
 
 def test_changed_manifest_row_reruns_only_that_case(run_copy):
@@ -114,26 +125,25 @@ def test_changed_manifest_row_reruns_only_that_case(run_copy):
     manifest.write_text(
         manifest.read_text().replace("file,alpha_deg,mach", "file,alpha_deg,mach,pressure_pa")
     )
-    assert _planned_jobs(directory) == sorted(
-        ["all", "figures", "fit", "publish", "reduce_case:alpha5_mach0.7.frp"]
-    )
+    assert _planned_jobs(directory) == AGGREGATE_JOBS
+    assert _reduced_cases(directory) == "18 cases: 1 reduced, 17 unchanged"
 
 
 def test_same_value_in_other_units_reruns_nothing(run_copy):
-    """72 in² is 0.5 ft²: the params are compared in SI, so nothing is stale."""
+    """72 in² is 0.5 ft²: the reduction's params are in SI, so no case is reduced again (only
+    the coefficients file, which records the value as configured, is rewritten)."""
     directory = run_copy
     config = directory / "config.yaml"
     config.write_text(config.read_text().replace("area: 0.5 ft^2", "area: 72 in^2"))
-    assert [j for j in _planned_jobs(directory) if j.startswith("reduce_case:")] == []
+    assert "reduce_cases" not in _planned_jobs(directory)
 
 
 def test_changed_reference_value_reruns_every_case(run_copy):
     directory = run_copy
     config = directory / "config.yaml"
     config.write_text(config.read_text().replace("area: 0.5 ft^2", "area: 0.6 ft^2"))
-    jobs = _planned_jobs(directory)
-    assert len([j for j in jobs if j.startswith("reduce_case:")]) == 18
-    assert {"fit", "figures", "publish"} <= set(jobs)
+    assert _planned_jobs(directory) == AGGREGATE_JOBS
+    assert _reduced_cases(directory) == "18 cases: 18 reduced, 0 unchanged"
 
 
 @pytest.mark.parametrize(

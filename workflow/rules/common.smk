@@ -10,25 +10,13 @@ except ModuleNotFoundError as missing:
 
 SETTINGS = load_settings(config)
 CASES = {case.id: case for case in read_manifest(SETTINGS.manifest)}
-CASE_IDS = sorted(CASES)
 
 
-wildcard_constraints:
-    case="[^/]+",
 
 
-def exports_of(wildcards):
-    """The case's export, or every file of its folder (a folder per case)."""
-    return [str(path) for path in CASES[wildcards.case].exports]
-
-
-def file_of(wildcards):
-    return CASES[wildcards.case].file
-
-
-def state_of(wildcards):
+def case_state(case):
     """Freestream of one case: its manifest row, with the config's defaults filled in."""
-    case, freestream = CASES[wildcards.case], SETTINGS.freestream
+    freestream = SETTINGS.freestream
     return {
         "alpha_deg": case.alpha_deg,
         "mach": case.mach,
@@ -39,6 +27,18 @@ def state_of(wildcards):
         "gamma": freestream.gamma,
         "gas_constant": freestream.gas_constant,
     }
+
+
+# Each case's manifest entry, its files and its state: the params of the one reduction job.
+CASE_PARAMS = {
+    case_id: {
+        "file": case.file,
+        "exports": [str(path) for path in case.exports],
+        "state": case_state(case),
+    }
+    for case_id, case in sorted(CASES.items())
+}
+ALL_EXPORTS = sorted({path for entry in CASE_PARAMS.values() for path in entry["exports"]})
 
 
 # Figures 5-8 (tvcaero.figures.FIGURES), each as PNG and PDF; the PNGs go into the report.

@@ -1,7 +1,7 @@
 rule fit:
     """Fit Eqs 3, 4 and 6 to every case; write the coefficients file and the tables."""
     input:
-        records=expand("build/cases/{case}.json", case=CASE_IDS),
+        records=rules.reduce_cases.output.records,
     output:
         coefficients="build/fits/coefficients.json",
         cases="build/fits/cases.csv",
@@ -28,7 +28,7 @@ rule figures:
     input:
         coefficients=rules.fit.output.coefficients,
         cases=rules.fit.output.cases,
-        records=rules.fit.input.records,
+        records=rules.reduce_cases.output.records,
         style="workflow/tvcaero.mplstyle",
     output:
         expand("build/figures/{file}", file=FIGURE_FILES),

@@ -1,17 +1,17 @@
-rule reduce_case:
-    """Loads and coefficients of one case from its Fluent export."""
+rule reduce_cases:
+    """Loads and coefficients of every case from its Fluent exports, in one job: a case whose
+    inputs did not change is read back from build/cache/ (see tvcaero.steps.reduce_cases_step)."""
     input:
-        exports=exports_of,
+        exports=ALL_EXPORTS,
     output:
-        record="build/cases/{case}.json",
+        records="build/cases.json",
     log:
-        "build/logs/reduce_case/{case}.log",
+        "build/logs/reduce_cases.log",
     params:
-        case="{case}",
-        file=file_of,
-        state=state_of,
+        cases=CASE_PARAMS,
         reduction=SETTINGS.reduction_params(),
         reports=SETTINGS.report_params(),
+        cache="build/cache/cases",
         tvcaero_version=TVCAERO_VERSION,  # a new release reruns the steps
     script:
-        "../scripts/reduce_case.py"
+        "../scripts/reduce_cases.py"

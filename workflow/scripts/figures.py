@@ -8,7 +8,7 @@ run_logged(
     figures_step,
     sm.input.coefficients,
     sm.input.cases,
-    list(sm.input.records),
+    sm.input.records,
     sm.input.style,
     list(sm.output),
 )

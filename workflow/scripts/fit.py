@@ -6,7 +6,7 @@ sm = snakemake  # noqa: F821  (injected by Snakemake)
 run_logged(
     sm.log[0],
     fit_step,
-    list(sm.input.records),
+    sm.input.records,
     **dict(sm.output.items()),
     reference=sm.params.reference,
     reference_text=sm.params.reference_text,

@@ -8,6 +8,7 @@ rule's log file and turns such an error into one clear line and a failed job.
 
 from __future__ import annotations
 
+import json
 import logging
 import sys
 from collections.abc import Callable, Sequence
@@ -20,18 +21,66 @@ from .files import dumps_json, sha256, write_atomic
 log = logging.getLogger("tvcaero")
 
 
-def reduce_case_step(
-    exports: Sequence[str],
-    output: str,
-    *,
-    case: str,
-    file: str,
-    state: dict,
-    reduction: dict,
-    reports: dict,
+def reduce_cases_step(
+    cases: dict[str, dict], output: str, *, reduction: dict, reports: dict, cache: str
 ) -> None:
-    """Read one case's exports (Forces reports, transcripts, report files) and write its loads,
-    coefficients and convergence statistics as JSON to `output`."""
+    """Reduce every case and write the records, sorted by case, as one JSON list to `output`.
+
+    `cases` maps each case to its ``file`` (as the manifest names it), ``exports`` (its files)
+    and ``state``. A case whose exports, state and settings are unchanged since it was last
+    reduced is read back from `cache` (keyed by their SHA-256), so one changed export costs one
+    reduction, not one per case. Every failing case is reported, not only the first.
+    """
+    records, problems, reused = [], [], 0
+    for case, entry in sorted(cases.items()):
+        key = _cache_key(entry, reduction, reports)
+        cached = Path(cache) / f"{key}.json"
+        if cached.is_file():
+            records.append(json.loads(cached.read_text()))
+            reused += 1
+            continue
+        try:
+            record = reduce_case_record(
+                entry["exports"],
+                case=case,
+                file=entry["file"],
+                state=entry["state"],
+                reduction=reduction,
+                reports=reports,
+            )
+        except TvcaeroError as e:
+            problems.append(str(e))
+            continue
+        write_atomic(cached, dumps_json(record))
+        records.append(record)
+    if problems:
+        listed = "\n".join(f"  - {p}" for p in problems)
+        raise TvcaeroError(f"{len(problems)} of {len(cases)} cases cannot be reduced:\n{listed}")
+    log.info(
+        "%d cases: %d reduced, %d unchanged (from %s)",
+        len(cases),
+        len(cases) - reused,
+        reused,
+        cache,
+    )
+    write_atomic(output, dumps_json(records))
+
+
+def _cache_key(entry: dict, reduction: dict, reports: dict) -> str:
+    import hashlib
+
+    from . import __version__
+
+    files = [(Path(p).name, sha256(p)) for p in sorted(entry["exports"])]
+    content = json.dumps([files, entry["state"], reduction, reports, __version__], sort_keys=True)
+    return hashlib.sha256(content.encode()).hexdigest()
+
+
+def reduce_case_record(
+    exports: Sequence[str], *, case: str, file: str, state: dict, reduction: dict, reports: dict
+) -> dict:
+    """One case's loads, coefficients and convergence statistics from its exports (Forces
+    reports, transcripts, report files)."""
     from .fluent import decode, parse_blocks
     from .reduce import FlightState, latest_tables, reduce_case
     from .reportfile import is_report_file, parse_report_file
@@ -73,7 +122,7 @@ def reduce_case_step(
     }
     record["tables_used"] = list(record["tables_used"])
     log.info("%s: CL=%.6g CD=%.6g CM=%.6g", case, result.CL, result.CD, result.CM)
-    write_atomic(output, dumps_json(record))
+    return record
 
 
 def _report_histories(report_files, reports: dict, case: str) -> dict:
@@ -144,7 +193,7 @@ def _combined_sha256(exports: Sequence[str]) -> str:
 
 
 def fit_step(
-    case_records: Sequence[str],
+    case_records: str,
     *,
     coefficients: str,
     cases: str,
@@ -161,8 +210,6 @@ def fit_step(
 ) -> None:
     """Fit the models to every case and write the coefficients file (with the damping inputs
     `geometry` [m] and options `damping`), the case table and the regression tables."""
-    import json
-
     import pandas as pd
 
     from . import tables
@@ -170,7 +217,7 @@ def fit_step(
     from .fitting import fit_coefficient
     from .models import MODELS
 
-    records = [json.loads(Path(p).read_text()) for p in sorted(case_records)]
+    records = json.loads(Path(case_records).read_text())
     frame = pd.DataFrame(records).sort_values(["mach", "alpha_deg", "case"], kind="stable")
     records = frame.to_dict("records")
     fits = {
@@ -236,12 +283,10 @@ def case_table(frame):
 
 
 def figures_step(
-    coefficients: str, cases: str, records: Sequence[str], style: str, outputs: Sequence[str]
+    coefficients: str, cases: str, records: str, style: str, outputs: Sequence[str]
 ) -> None:
     """Draw Figures 5–8 from the coefficients file and the case table, and the convergence
     figure from the case records, into the outputs' folder."""
-    import json
-
     import pandas as pd
 
     from .export import load_json, validate_coefficients
@@ -254,10 +299,7 @@ def figures_step(
     expected = sorted(map(str, figure_paths(directory)))
     if sorted(map(str, outputs)) != expected:
         raise TvcaeroError(f"the figures rule must declare exactly {expected}")
-    histories = {}
-    for path in sorted(records):
-        record = json.loads(Path(path).read_text())
-        histories[record["case"]] = record["convergence"]
+    histories = {r["case"]: r["convergence"] for r in json.loads(Path(records).read_text())}
     write_figures(document, frame, histories, directory, style)
 
 

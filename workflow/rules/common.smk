@@ -2,12 +2,14 @@
 # TvcaeroError before any job starts; only cheap modules are imported here.
 try:
     from tvcaero import __version__ as TVCAERO_VERSION, load_settings, read_manifest
+    from tvcaero.units import use_cache as use_unit_cache
 except ModuleNotFoundError as missing:
     raise WorkflowError(
         "the tvcaero package is not installed in this Python; run 'pip install -e .' in the "
         f"repository first ({missing})"
     )
 
+use_unit_cache("build/cache/units.json")  # no-op runs need not import pint
 SETTINGS = load_settings(config)
 CASES = {case.id: case for case in read_manifest(SETTINGS.manifest)}
 

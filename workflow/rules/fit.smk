@@ -10,6 +10,8 @@ rule fit:
         table_tex="build/fits/regression_table.tex",
     log:
         "build/logs/fit.log",
+    benchmark:
+        "build/benchmarks/fit.tsv"
     params:
         reference=SETTINGS.reduction_params()["reference"],
         reference_text=SETTINGS.reference_text,
@@ -34,6 +36,8 @@ rule figures:
         expand("build/figures/{file}", file=FIGURE_FILES),
     log:
         "build/logs/figures.log",
+    benchmark:
+        "build/benchmarks/figures.tsv"
     script:
         "../scripts/figures.py"
 
@@ -46,6 +50,8 @@ rule lookup_tables:
         expand("build/tables/{file}", file=TABLE_FILES),
     log:
         "build/logs/lookup_tables.log",
+    benchmark:
+        "build/benchmarks/lookup_tables.tsv"
     params:
         grid=SETTINGS.tables,
     script:

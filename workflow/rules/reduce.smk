@@ -7,6 +7,8 @@ rule reduce_cases:
         records="build/cases.json",
     log:
         "build/logs/reduce_cases.log",
+    benchmark:
+        "build/benchmarks/reduce_cases.tsv"
     params:
         cases=CASE_PARAMS,
         reduction=SETTINGS.reduction_params(),

@@ -92,7 +92,7 @@ def _versus_mach(name: str, values: dict, cases: pd.DataFrame, mach_range) -> pl
     """Figs 5 and 6: the model against Mach at every non-zero α of the cases, with the CFD."""
     figure, axes = plt.subplots()
     mach = np.linspace(*mach_range, 200)
-    alphas = sorted(a for a in cases["alpha_deg"].unique() if a != 0)
+    alphas = _at_most(sorted(a for a in cases["alpha_deg"].unique() if a != 0), 6)
     colors = plt.cm.viridis(np.linspace(0.0, 0.8, max(len(alphas), 1)))
     for alpha, color in zip(alphas, colors, strict=False):
         axes.plot(
@@ -129,7 +129,7 @@ def _drag_versus_alpha(values: dict, cases: pd.DataFrame, alpha_range) -> plt.Fi
     axes.plot(
         alpha, evaluate(MODELS["CD"], values, alpha, 0.0), color="black", label="model (all Mach)"
     )
-    machs = sorted(cases["mach"].unique())
+    machs = _at_most(sorted(cases["mach"].unique()), 8)
     markers = "osD^v<>ph*"
     colors = plt.cm.viridis(np.linspace(0.0, 0.9, len(machs)))
     for index, (mach, color) in enumerate(zip(machs, colors, strict=True)):
@@ -151,6 +151,14 @@ def _drag_versus_alpha(values: dict, cases: pd.DataFrame, alpha_range) -> plt.Fi
     )
     axes.legend(ncols=2, fontsize=8)
     return figure
+
+
+def _at_most(values: list, count: int) -> list:
+    """`values` if there are at most `count`, else `count` of them evenly spread (both ends
+    kept), so that a sweep of many cases still gives a readable figure."""
+    if len(values) <= count:
+        return values
+    return [values[round(i)] for i in np.linspace(0, len(values) - 1, count)]
 
 
 def _mark_unconverged(axes, cases: pd.DataFrame, x: str, y: str) -> None:

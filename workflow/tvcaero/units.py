@@ -7,10 +7,11 @@ floats. Fluent prints its own unit labels (``Forces (n)``, ``Moments (n-m)``, ``
 
 from __future__ import annotations
 
+import json
 import re
 from functools import cache
-
-import pint
+from importlib import metadata
+from pathlib import Path
 
 from .errors import ConfigError
 
@@ -29,9 +30,50 @@ SI_UNITS = {
 
 
 @cache
-def registry() -> pint.UnitRegistry:
-    """The project's unit registry (built on first use: it costs about 0.2 s)."""
+def registry():
+    """The project's unit registry (built on first use: importing pint and building it costs
+    about 0.5 s, which is why pint is imported only here)."""
+    import pint
+
     return pint.UnitRegistry(autoconvert_offset_to_baseunit=True)
+
+
+#: Conversions already made by pint, ``"text|kind"`` → SI value (see :func:`use_cache`).
+_CONVERSIONS: dict[str, float] = {}
+
+
+def use_cache(path: str | Path) -> None:
+    """Remember pint's conversions in the JSON file at `path` between runs.
+
+    Snakemake parses the workflow on every invocation, so without this a run that has nothing
+    to do would still import pint (and, through it, SciPy). Only conversions pint made are
+    stored, keyed by the exact text and the pint version; bad values are never cached, so they
+    are reported every time.
+    """
+    global _CACHE_PATH
+    _CACHE_PATH = Path(path)
+    try:
+        stored = json.loads(_CACHE_PATH.read_text())
+    except (OSError, ValueError):
+        return
+    if isinstance(stored, dict) and stored.get("pint") == _pint_version():
+        _CONVERSIONS.update(stored.get("conversions", {}))
+
+
+_CACHE_PATH: Path | None = None
+
+
+def _pint_version() -> str:
+    return metadata.version("pint")
+
+
+def _remember(key: str, value: float) -> None:
+    _CONVERSIONS[key] = value
+    if _CACHE_PATH is not None:
+        from .files import write_atomic
+
+        document = {"pint": _pint_version(), "conversions": dict(sorted(_CONVERSIONS.items()))}
+        write_atomic(_CACHE_PATH, json.dumps(document, indent=1) + "\n")
 
 
 def to_si(text: object, kind: str, where: str) -> float:
@@ -46,6 +88,17 @@ def to_si(text: object, kind: str, where: str) -> float:
             f"{where}: expected a number with a unit as a string, such as '{_example(kind)}', "
             f"got {text!r}"
         )
+    key = f"{text}|{kind}"
+    if key in _CONVERSIONS:
+        return _CONVERSIONS[key]
+    value = _convert(text, kind, target, where)
+    _remember(key, value)
+    return value
+
+
+def _convert(text: str, kind: str, target: str, where: str) -> float:
+    import pint
+
     ureg = registry()
     try:
         quantity = ureg.Quantity(text)
@@ -109,6 +162,8 @@ def fluent_label_units(label: str) -> tuple[float, float]:
     """
     if not _FLUENT_LABEL.match(label.strip()):
         raise ValueError(f"unit label {label!r} is neither 'force' nor 'force-length'")
+    import pint
+
     parts = label.strip().split("-")
     ureg = registry()
     force_unit = _FLUENT_ALIASES.get(parts[0].lower(), parts[0])

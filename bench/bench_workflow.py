@@ -20,7 +20,6 @@ import argparse
 import csv
 import itertools
 import os
-import resource
 import shutil
 import subprocess
 import sys
@@ -39,14 +38,25 @@ STEPS = {
 SWEEPS = {180: (12, 15), 1800: (40, 45), 5400: (60, 90)}  # cases: (alphas, Mach numbers)
 
 
+_MEASURE = (
+    "import resource, subprocess, sys; subprocess.run(sys.argv[1:], check=True, "
+    "capture_output=True); print(resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss)"
+)
+
+
 def run(command: list[str], cwd: Path) -> tuple[float, int]:
-    """Wall time [s] and peak memory [MB] of the children of one command."""
-    before = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
+    """Wall time [s] of one command and the peak memory [MB] of its largest process, measured
+    in a fresh wrapper process so that earlier runs do not count."""
     start = time.perf_counter()
-    subprocess.run(command, cwd=cwd, check=True, capture_output=True)
+    result = subprocess.run(
+        [sys.executable, "-c", _MEASURE, *command],
+        cwd=cwd,
+        check=True,
+        capture_output=True,
+        text=True,
+    )
     elapsed = time.perf_counter() - start
-    peak = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
-    return elapsed, max(peak, before) // 1024
+    return elapsed, int(result.stdout.split()[-1]) // 1024
 
 
 def snakemake(directory: Path, *args: str) -> float:

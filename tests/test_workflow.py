@@ -317,3 +317,16 @@ def test_drifting_history_stops_the_run_and_warn_keeps_it_flagged(report_files_r
     ]
     assert convergence["unconverged_cases"] == ["alpha0_mach0.4"]
     assert convergence["on_failure"] == "warn"
+
+
+def test_slurm_profile_builds_the_dag(tmp_path):
+    """`snakemake --profile profiles/slurm --dry-run` plans every job with the SLURM executor
+    and the rules' resources, on a machine without a cluster (the plugin is a test extra)."""
+    pytest.importorskip("snakemake_executor_plugin_slurm")
+    directory = copy_workflow(tmp_path)
+    result = snakemake(directory, "--profile", "profiles/slurm", "--dry-run")
+    assert result.returncode == 0, result.stderr[-3000:]
+    output = result.stdout + result.stderr
+    for rule in ("reduce_cases", "fit", "figures", "lookup_tables", "publish"):
+        assert re.search(rf"^{rule}\s+1$", output, flags=re.M), rule
+    assert "mem_mb=1009" in output  # the reduction job's memory: 1000 MB + 18 exports / 2

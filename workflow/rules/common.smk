@@ -40,6 +40,11 @@ CASE_PARAMS = {
     }
     for case_id, case in sorted(CASES.items())
 }
+def reduction_memory_mb(wildcards, input):
+    """Memory of the reduction job for a cluster: a base plus about 0.5 MB per export."""
+    return 1000 + len(input) // 2
+
+
 ALL_EXPORTS = sorted({path for entry in CASE_PARAMS.values() for path in entry["exports"]})
 
 

@@ -12,6 +12,9 @@ rule fit:
         "build/logs/fit.log",
     benchmark:
         "build/benchmarks/fit.tsv"
+    resources:
+        mem_mb=2000,
+        runtime=15,  # minutes
     params:
         reference=SETTINGS.reduction_params()["reference"],
         reference_text=SETTINGS.reference_text,
@@ -38,6 +41,9 @@ rule figures:
         "build/logs/figures.log",
     benchmark:
         "build/benchmarks/figures.tsv"
+    resources:
+        mem_mb=2000,
+        runtime=15,  # minutes
     script:
         "../scripts/figures.py"
 
@@ -52,6 +58,9 @@ rule lookup_tables:
         "build/logs/lookup_tables.log",
     benchmark:
         "build/benchmarks/lookup_tables.tsv"
+    resources:
+        mem_mb=1000,
+        runtime=15,  # minutes
     params:
         grid=SETTINGS.tables,
     script:

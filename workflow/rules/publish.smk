@@ -1,6 +1,7 @@
 rule publish:
     """Copy the products into fits/ once every step has succeeded (a failed run never gets
     here, so fits/ keeps the last good results)."""
+    localrule: True
     input:
         rules.fit.output,
         rules.figures.output,

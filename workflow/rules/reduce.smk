@@ -9,6 +9,9 @@ rule reduce_cases:
         "build/logs/reduce_cases.log",
     benchmark:
         "build/benchmarks/reduce_cases.tsv"
+    resources:
+        mem_mb=reduction_memory_mb,
+        runtime=30,  # minutes
     params:
         cases=CASE_PARAMS,
         reduction=SETTINGS.reduction_params(),

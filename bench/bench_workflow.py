@@ -86,7 +86,7 @@ def example_runs(scratch: Path) -> None:
     directory = copy_workflow(scratch / "example")
     snakemake(directory)  # warm caches (imports, font cache)
     cold = min(snakemake(directory, "--forceall") for _ in range(2))
-    noop = min(snakemake(directory) for _ in range(3))
+    noop = min(snakemake(directory) for _ in range(5))
     imports = min(
         run([sys.executable, "-c", "import pandas, lmfit, matplotlib.pyplot"], directory)[0]
         for _ in range(3)
@@ -95,7 +95,7 @@ def example_runs(scratch: Path) -> None:
     one_rule.mkdir()
     (one_rule / "Snakefile").write_text('rule all:\n    output: "x"\n    shell: "touch {output}"\n')
     snakemake(one_rule)
-    one_rule_noop = min(snakemake(one_rule) for _ in range(3))
+    one_rule_noop = min(snakemake(one_rule) for _ in range(5))
     export = directory / "cfd_exports" / "alpha2.5_mach0.4.frp"
     touched = []
     for _ in range(2):
@@ -161,7 +161,7 @@ def sweep_runs(scratch: Path, sizes: list[int]) -> None:
         )
 
 
-def main() -> None:
+def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument(
         "--scale",
@@ -171,7 +171,7 @@ def main() -> None:
         choices=sorted(SWEEPS),
         help="sweep sizes (none: skip the sweeps)",
     )
-    args = parser.parse_args()
+    args = parser.parse_args(argv)
     print(f"machine: {os.cpu_count()} cores, Python {sys.version.split()[0]}")
     with tempfile.TemporaryDirectory() as scratch:
         example_runs(Path(scratch))

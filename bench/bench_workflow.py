@@ -29,12 +29,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 WORKFLOW = ("Snakefile", "config.yaml", "workflow", "cfd_exports", "profiles")
-STEPS = {
-    "reduce_cases": "parsing and reduction",
-    "fit": "fitting and tables",
-    "lookup_tables": "lookup tables",
-    "figures": "plotting",
-}
+STEPS = {"reduce_cases": "parsing and reduction", "products": "fit, tables and figures"}
 SWEEPS = {180: (12, 15), 1800: (40, 45), 5400: (60, 90)}  # cases: (alphas, Mach numbers)
 
 

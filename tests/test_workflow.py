@@ -95,7 +95,7 @@ def test_second_run_changes_no_byte(run_copy):
     assert _hashes(run_copy) == before
 
 
-AGGREGATE_JOBS = ["all", "figures", "fit", "lookup_tables", "publish", "reduce_cases"]
+AGGREGATE_JOBS = ["all", "products", "publish", "reduce_cases"]
 
 
 def _reduced_cases(directory: Path) -> str:
@@ -327,6 +327,6 @@ def test_slurm_profile_builds_the_dag(tmp_path):
     result = snakemake(directory, "--profile", "profiles/slurm", "--dry-run")
     assert result.returncode == 0, result.stderr[-3000:]
     output = result.stdout + result.stderr
-    for rule in ("reduce_cases", "fit", "figures", "lookup_tables", "publish"):
+    for rule in ("reduce_cases", "products", "publish"):
         assert re.search(rf"^{rule}\s+1$", output, flags=re.M), rule
     assert "mem_mb=1009" in output  # the reduction job's memory: 1000 MB + 18 exports / 2

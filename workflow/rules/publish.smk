@@ -3,9 +3,7 @@ rule publish:
     here, so fits/ keeps the last good results)."""
     localrule: True
     input:
-        rules.fit.output,
-        rules.figures.output,
-        rules.lookup_tables.output,
+        rules.products.output,
     output:
         report(
             "fits/coefficients.json",

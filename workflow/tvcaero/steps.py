@@ -303,6 +303,27 @@ def figures_step(
     write_figures(document, frame, histories, directory, style)
 
 
+def products_step(
+    records: str,
+    style: str,
+    *,
+    fit_outputs: dict[str, str],
+    figures: Sequence[str],
+    tables: Sequence[str],
+    fit_settings: dict[str, Any],
+    grid: dict,
+) -> None:
+    """Everything built from the case records, in one process: the fit and its files
+    (:func:`fit_step`), the lookup tables and the figures (:func:`figures_step`)."""
+    from .export.lookup import write_tables
+
+    fit_step(records, **fit_outputs, **fit_settings)
+    written = write_tables(fit_outputs["coefficients"], grid, Path(tables[0]).parent)
+    if sorted(map(str, written)) != sorted(map(str, tables)):
+        raise TvcaeroError(f"the products rule must declare the tables {sorted(map(str, written))}")
+    figures_step(fit_outputs["coefficients"], fit_outputs["cases"], records, style, figures)
+
+
 def run_logged(log_file: str, step: Callable[..., None], *args: Any, **kwargs: Any) -> None:
     """Run `step` with logging to `log_file` and stderr; exit 1 with one line on bad input."""
     logging.basicConfig(

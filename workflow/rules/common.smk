@@ -1,5 +1,7 @@
 # Parse-time setup: validate config.yaml and read the manifest. Both raise a clear
 # TvcaeroError before any job starts; only cheap modules are imported here.
+import sys
+
 try:
     from tvcaero import __version__ as TVCAERO_VERSION, load_settings, read_manifest
     from tvcaero.units import use_cache as use_unit_cache
@@ -66,13 +68,3 @@ def published_figure(file):
     if ext != "png":
         return path
     return report(path, caption=FIGURE_CAPTIONS[name], category="Figures")
-
-
-def publish(sources, targets, log_file):
-    """Copy each build product onto its published path, atomically."""
-    from tvcaero.files import copy_atomic
-
-    with open(log_file, "w") as log_stream:
-        for source, target in zip(sources, targets, strict=True):
-            copy_atomic(source, target)
-            print(f"{source} -> {target}", file=log_stream)

@@ -28,5 +28,7 @@ rule publish:
         # for outputs downstream that already exist.
         settings=repr(SETTINGS),
         tvcaero_version=TVCAERO_VERSION,
-    run:
-        publish(input, output, log[0])
+        python=sys.executable,  # the Python that runs Snakemake, where tvcaero is installed
+    shell:
+        # a shell job: Snakemake runs a run: job in a new Snakemake process (about 2 s)
+        "{params.python:q} -m tvcaero.files {input:q} {output:q} > {log} 2>&1"

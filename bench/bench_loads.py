@@ -16,12 +16,12 @@ import json
 import math
 import os
 import platform
-import time
 import warnings
 from pathlib import Path
 
 import numpy as np
 
+from bench.timing import best_of
 from tvcaero import AeroModel
 
 COEFFICIENTS = Path(__file__).resolve().parent.parent / "fits" / "coefficients.json"
@@ -103,15 +103,6 @@ def loads_numpy(c, alpha, velocity, altitude, q_rate, p_rate):
         ),
         force * c["length"] * (-c["roll"] * p_rate / (velocity * beta)),
     )
-
-
-def best_of(function, repeats: int) -> float:
-    times = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        function()
-        times.append(time.perf_counter() - start)
-    return min(times)
 
 
 def main() -> None:

@@ -9,22 +9,13 @@ their ratio.
 from __future__ import annotations
 
 import tempfile
-import time
 from pathlib import Path
 
+from bench.timing import best_of
 from tvcaero.example import example_cases, half_model_tables
 from tvcaero.fluent import read_blocks
 
 TARGET_BYTES = 50_000_000
-
-
-def best_of(function, repeats: int = 3) -> float:
-    times = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        function()
-        times.append(time.perf_counter() - start)
-    return min(times)
 
 
 def main() -> None:

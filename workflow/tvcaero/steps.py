@@ -325,11 +325,14 @@ def products_step(
 
 
 def run_logged(log_file: str, step: Callable[..., None], *args: Any, **kwargs: Any) -> None:
-    """Run `step` with logging to `log_file` and stderr; exit 1 with one line on bad input."""
+    """Run `step` logging everything to `log_file` and warnings and errors to stderr; exit 1
+    with the error's message (one per bad input) when the input is bad."""
+    terminal = logging.StreamHandler(sys.stderr)
+    terminal.setLevel(logging.WARNING)
     logging.basicConfig(
         level=logging.INFO,
         format="%(asctime)s %(levelname)s %(message)s",
-        handlers=[logging.FileHandler(log_file, mode="w"), logging.StreamHandler(sys.stderr)],
+        handlers=[logging.FileHandler(log_file, mode="w"), terminal],
         force=True,
     )
     try:

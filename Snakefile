@@ -18,7 +18,7 @@ report: "workflow/report/workflow.rst"
 
 include: "workflow/rules/common.smk"
 include: "workflow/rules/reduce.smk"
-include: "workflow/rules/fit.smk"
+include: "workflow/rules/products.smk"
 include: "workflow/rules/publish.smk"
 
 

@@ -237,9 +237,14 @@ def _fluent_reference(config: dict[str, Any]) -> dict[str, float] | None:
 
 
 def _unit(vector: list[float], where: str) -> list[float]:
+    """`vector` as a list of floats, checked to be a unit vector."""
     array = np.asarray(vector, dtype=float)
-    if abs(np.linalg.norm(array) - 1) > _UNIT_TOLERANCE:
-        raise ConfigError(f"{where}: {list(vector)} is not a unit vector; give a unit vector")
+    length = float(np.linalg.norm(array))
+    if abs(length - 1) > _UNIT_TOLERANCE:
+        raise ConfigError(
+            f"{where}: {list(vector)} is not a unit vector (its length is {length:.6g}); "
+            "give a unit vector"
+        )
     return array.tolist()
 
 
@@ -285,14 +290,10 @@ def _positive(text: object, kind: str, where: str) -> float:
 
 
 def _frame(frame: dict[str, list[float]]) -> Frame:
-    freestream = np.asarray(frame["freestream_at_zero_alpha"], dtype=float)
-    lift = np.asarray(frame["lift_at_zero_alpha"], dtype=float)
-    for name, vector in (("freestream_at_zero_alpha", freestream), ("lift_at_zero_alpha", lift)):
-        if abs(np.linalg.norm(vector) - 1) > _UNIT_TOLERANCE:
-            raise ConfigError(
-                f"exports.frame.{name}: {vector.tolist()} is not a unit vector "
-                f"(its length is {np.linalg.norm(vector):.6g}); give a unit vector"
-            )
+    freestream = np.asarray(
+        _unit(frame["freestream_at_zero_alpha"], "exports.frame.freestream_at_zero_alpha")
+    )
+    lift = np.asarray(_unit(frame["lift_at_zero_alpha"], "exports.frame.lift_at_zero_alpha"))
     if abs(freestream @ lift) > _UNIT_TOLERANCE:
         raise ConfigError(
             "exports.frame: freestream_at_zero_alpha and lift_at_zero_alpha must be orthogonal "

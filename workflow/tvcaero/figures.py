@@ -218,6 +218,8 @@ def _convergence(
                 va="center",
                 transform=axes.transAxes,
             )
+            axes.set_xticks([])
+            axes.set_yticks([])
     drift_axes.set_xlabel("largest drift of the window mean (relative)")
     drift_axes.set_title("Convergence check per case (red: failed)", fontsize=9)
     return figure

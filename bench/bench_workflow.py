@@ -6,7 +6,8 @@ Each figure is measured in this run, on this machine, side by side with its refe
    of the same workflow plus ``python -c "import pandas, lmfit, matplotlib.pyplot"``
    (target: cold ≤ 2× floor);
 2. no-op run against a no-op run of a one-rule Snakefile (target ≤ 1.3×);
-3. the rerun after one of the 18 exports changed, against the cold run (target ≤ 0.8×);
+3. the rerun after one of the 18 exports was touched (new mtime, same bytes) and after one
+   changed (new content), against the cold run (target ≤ 0.8×);
 4. cold runs of synthetic sweeps (the example generator with more α and Mach values): time,
    peak memory, the marginal cost per added case (target ≤ 5 ms) and how the time splits
    between Snakemake and the steps (from each rule's ``benchmark:`` file).
@@ -92,10 +93,12 @@ def example_runs(scratch: Path) -> None:
     snakemake(one_rule)
     one_rule_noop = min(snakemake(one_rule) for _ in range(5))
     export = directory / "cfd_exports" / "alpha2.5_mach0.4.frp"
-    touched = []
+    touched, changed = [], []
     for _ in range(2):
-        export.write_text(export.read_text() + "\n")
+        export.touch()  # a new mtime, the same bytes: Snakemake's checksum sees no change
         touched.append(snakemake(directory))
+        export.write_text(export.read_text() + "\n")  # new content: a new CFD result
+        changed.append(snakemake(directory))
     floor = noop + imports
     print(
         f"cold run {cold:.2f} s; floor {floor:.2f} s (no-op {noop:.2f} s + imports "
@@ -106,8 +109,9 @@ def example_runs(scratch: Path) -> None:
         f"{noop / one_rule_noop:.2f} (target <= 1.3)"
     )
     print(
-        f"one touched export {min(touched):.2f} s; cold {cold:.2f} s: ratio "
-        f"{min(touched) / cold:.2f} (target <= 0.8)"
+        f"one touched export (mtime only) {min(touched):.2f} s, one changed export "
+        f"{min(changed):.2f} s; cold {cold:.2f} s: ratios {min(touched) / cold:.2f} and "
+        f"{min(changed) / cold:.2f} (target <= 0.8)"
     )
     print(
         "cold run split: "

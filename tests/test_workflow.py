@@ -330,3 +330,12 @@ def test_slurm_profile_builds_the_dag(tmp_path):
     for rule in ("reduce_cases", "products", "publish"):
         assert re.search(rf"^{rule}\s+1$", output, flags=re.M), rule
     assert "mem_mb=1009" in output  # the reduction job's memory: 1000 MB + 18 exports / 2
+
+
+def test_reduction_cache_keeps_only_current_cases(run_copy):
+    """After an export changed, the cache holds one entry per case: the stale one is gone."""
+    export = run_copy / "cfd_exports" / "alpha2.5_mach0.4.frp"
+    export.write_text(export.read_text() + "\n")
+    result = snakemake(run_copy)
+    assert result.returncode == 0, result.stderr[-3000:]
+    assert len(list((run_copy / "build" / "cache" / "cases").glob("*.json"))) == 18

@@ -31,10 +31,11 @@ def reduce_cases_step(
     reduced is read back from `cache` (keyed by their SHA-256), so one changed export costs one
     reduction, not one per case. Every failing case is reported, not only the first.
     """
-    records, problems, reused = [], [], 0
+    records, problems, reused, current = [], [], 0, set()
     for case, entry in sorted(cases.items()):
         key = _cache_key(entry, reduction, reports)
         cached = Path(cache) / f"{key}.json"
+        current.add(cached.name)
         if cached.is_file():
             records.append(json.loads(cached.read_text()))
             reused += 1
@@ -53,6 +54,9 @@ def reduce_cases_step(
             continue
         write_atomic(cached, dumps_json(record))
         records.append(record)
+    for stale in Path(cache).glob("*.json"):  # entries of cases no longer as they were
+        if stale.name not in current:
+            stale.unlink()
     if problems:
         listed = "\n".join(f"  - {p}" for p in problems)
         raise TvcaeroError(f"{len(problems)} of {len(cases)} cases cannot be reduced:\n{listed}")

@@ -277,12 +277,7 @@ states = st.tuples(
 @given(st.lists(states, min_size=1, max_size=8))
 def test_vectorised_coefficients_equal_scalar(rows):
     """Arrays of states give, elementwise, the scalar results."""
-    columns = [np.array(c) for c in zip(*rows, strict=True)]
-    vector = shared_model().coefficients(*columns)
-    for i, row in enumerate(rows):
-        scalar = shared_model().coefficients(*row)
-        for key in KEYS:
-            assert vector[key][i] == pytest.approx(scalar[key], rel=1e-12, abs=1e-15), key
+    _assert_vector_equals_scalar(shared_model().coefficients, rows, KEYS, 1e-15)
 
 
 @pytest.mark.filterwarnings("ignore::tvcaero.model.ExtrapolationWarning")
@@ -302,12 +297,16 @@ def test_vectorised_coefficients_equal_scalar(rows):
 )
 def test_vectorised_loads_equal_scalar(rows):
     """Arrays of flight states (altitudes spanning the troposphere) give the scalar loads."""
-    columns = [np.array(c) for c in zip(*rows, strict=True)]
-    vector = shared_model().loads(*columns)
+    _assert_vector_equals_scalar(shared_model().loads, rows, LOAD_KEYS, 1e-12)
+
+
+def _assert_vector_equals_scalar(method, rows, keys, absolute):
+    """`method` on the rows stacked as arrays equals `method` on each row alone."""
+    vector = method(*(np.array(c) for c in zip(*rows, strict=True)))
     for i, row in enumerate(rows):
-        scalar = shared_model().loads(*row)
-        for key in LOAD_KEYS:
-            assert vector[key][i] == pytest.approx(scalar[key], rel=1e-12, abs=1e-12), key
+        scalar = method(*row)
+        for key in keys:
+            assert vector[key][i] == pytest.approx(scalar[key], rel=1e-12, abs=absolute), key
 
 
 def test_two_dimensional_broadcast():

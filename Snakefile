@@ -1,8 +1,10 @@
 # tvcaero: Fluent force reports -> fitted aerodynamic coefficient models.
 #
-#   cfd_exports/ (one export per case, listed in cases.csv)
-#     -> build/cases/{case}.json   reduce_case: loads and C_L, C_D, C_M of one case
-#     -> build/fits/, build/figures/   fit, figures: models, tables, Figs 5-8
+#   cfd_exports/ (the exports of every case, listed in cases.csv)
+#     -> build/cases.json          reduce_cases: loads and C_L, C_D, C_M of every case (a case
+#                                  whose inputs did not change comes from build/cache/)
+#     -> build/fits/, build/figures/, build/tables/
+#                                  products: models, regression and lookup tables, figures
 #     -> fits/                     publish: copied only once every step has succeeded, so a
 #                                  failed run leaves the last good results untouched
 from snakemake.utils import min_version
@@ -26,3 +28,13 @@ rule all:
     default_target: True
     input:
         rules.publish.output,
+
+
+# Snakemake keeps the process alive for up to a second after the last job (a scheduler timer);
+# the run is over here, so release it (tvcaero.steps.release_scheduler_timers).
+onsuccess:
+    release_scheduler_timers()
+
+
+onerror:
+    release_scheduler_timers()

@@ -5,6 +5,7 @@ import sys
 try:
     from tvcaero import __version__ as TVCAERO_VERSION, load_settings, read_manifest
     from tvcaero.units import use_cache as use_unit_cache
+    from tvcaero.steps import release_scheduler_timers
 except ModuleNotFoundError as missing:
     raise WorkflowError(
         "the tvcaero package is not installed in this Python; run 'pip install -e .' in the "

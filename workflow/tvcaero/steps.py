@@ -11,7 +11,9 @@ from __future__ import annotations
 import json
 import logging
 import sys
-from collections.abc import Callable, Sequence
+import time
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -287,10 +289,15 @@ def case_table(frame):
 
 
 def figures_step(
-    coefficients: str, cases: str, records: str, style: str, outputs: Sequence[str]
+    coefficients: str,
+    cases: str,
+    records: str,
+    style: str,
+    outputs: Sequence[str],
+    processes: int = 1,
 ) -> None:
     """Draw Figures 5–8 from the coefficients file and the case table, and the convergence
-    figure from the case records, into the outputs' folder."""
+    figure from the case records, into the outputs' folder (in up to `processes` processes)."""
     import pandas as pd
 
     from .export import load_json, validate_coefficients
@@ -304,7 +311,7 @@ def figures_step(
     if sorted(map(str, outputs)) != expected:
         raise TvcaeroError(f"the figures rule must declare exactly {expected}")
     histories = {r["case"]: r["convergence"] for r in json.loads(Path(records).read_text())}
-    write_figures(document, frame, histories, directory, style)
+    write_figures(document, frame, histories, directory, style, processes)
 
 
 def products_step(
@@ -316,16 +323,49 @@ def products_step(
     tables: Sequence[str],
     fit_settings: dict[str, Any],
     grid: dict,
+    processes: int = 1,
 ) -> None:
-    """Everything built from the case records, in one process: the fit and its files
-    (:func:`fit_step`), the lookup tables and the figures (:func:`figures_step`)."""
+    """Everything built from the case records, in one job: the fit and its files
+    (:func:`fit_step`), the lookup tables and the figures (:func:`figures_step`, in up to
+    `processes` processes). The time of each part goes to the log (read by the benchmarks)."""
     from .export.lookup import write_tables
 
-    fit_step(records, **fit_outputs, **fit_settings)
-    written = write_tables(fit_outputs["coefficients"], grid, Path(tables[0]).parent)
+    with _timed("fit"):
+        fit_step(records, **fit_outputs, **fit_settings)
+    with _timed("lookup tables"):
+        written = write_tables(fit_outputs["coefficients"], grid, Path(tables[0]).parent)
     if sorted(map(str, written)) != sorted(map(str, tables)):
         raise TvcaeroError(f"the products rule must declare the tables {sorted(map(str, written))}")
-    figures_step(fit_outputs["coefficients"], fit_outputs["cases"], records, style, figures)
+    with _timed("figures"):
+        figures_step(
+            fit_outputs["coefficients"], fit_outputs["cases"], records, style, figures, processes
+        )
+
+
+@contextmanager
+def _timed(part: str) -> Iterator[None]:
+    """Log the wall time of the block as ``time of <part>: <seconds> s``."""
+    start = time.perf_counter()
+    yield
+    log.info("time of %s: %.3f s", part, time.perf_counter() - start)
+
+
+def release_scheduler_timers() -> int:
+    """Cancel the pending :class:`threading.Timer` threads at the end of a Snakemake run and
+    return how many there were.
+
+    Snakemake 9's scheduler (``JobScheduler._schedule_reevalutation``) starts a non-daemon
+    1-second timer after every scheduling round, so a run that executed any job waits up to a
+    second after its last job before the process can exit (about 1 s of a 5 s cold run; see
+    bench/bench_workflow.py). Called from the workflow's ``onsuccess``/``onerror`` handlers,
+    when no job is left to schedule.
+    """
+    import threading
+
+    timers = [t for t in threading.enumerate() if isinstance(t, threading.Timer)]
+    for timer in timers:
+        timer.cancel()
+    return len(timers)
 
 
 def run_logged(log_file: str, step: Callable[..., None], *args: Any, **kwargs: Any) -> None:

@@ -1,0 +1,60 @@
+"""File helpers: atomic writes with the usual permissions, the publish copier, and the release
+of Snakemake's exit timer."""
+
+import os
+import stat
+import threading
+
+import pytest
+
+from tvcaero import files
+from tvcaero.steps import release_scheduler_timers
+
+
+def test_write_atomic_writes_the_bytes_with_the_mode_of_a_new_file(tmp_path):
+    mask = os.umask(0o027)
+    files._umask.cache_clear()
+    try:
+        target = tmp_path / "sub" / "out.json"
+        files.write_atomic(target, "α = 2.5°\n")
+        mode = stat.S_IMODE(target.stat().st_mode)
+    finally:
+        os.umask(mask)
+        files._umask.cache_clear()
+    assert target.read_bytes() == "α = 2.5°\n".encode()
+    assert mode == 0o640  # 0666 less the umask 027, not mkstemp's private 0600
+
+
+def test_a_failed_write_keeps_the_old_file_and_leaves_no_temporary(tmp_path, monkeypatch):
+    target = tmp_path / "fits.json"
+    target.write_text("last good\n")
+
+    def fail(*args):
+        raise OSError("disk full")
+
+    monkeypatch.setattr(files.os, "replace", fail)
+    with pytest.raises(OSError, match="disk full"):
+        files.write_atomic(target, "new\n")
+    assert target.read_text() == "last good\n"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["fits.json"]
+
+
+def test_publish_copies_each_source_onto_the_target_in_the_same_position(tmp_path, capsys):
+    sources = [tmp_path / "a.txt", tmp_path / "b.txt"]
+    for source in sources:
+        source.write_text(source.name)
+    targets = [tmp_path / "out" / "x.txt", tmp_path / "out" / "y.txt"]
+    files.main([*map(str, sources), *map(str, targets)])
+    assert [t.read_text() for t in targets] == ["a.txt", "b.txt"]
+    with pytest.raises(SystemExit, match="as many of each"):
+        files.main([str(sources[0])])
+
+
+def test_release_scheduler_timers_ends_pending_timers_at_once():
+    fired = threading.Event()
+    timer = threading.Timer(3600.0, fired.set)
+    timer.start()
+    assert release_scheduler_timers() >= 1
+    timer.join(timeout=60.0)  # a cancelled timer's thread ends without waiting out its delay
+    assert not timer.is_alive()
+    assert not fired.is_set()

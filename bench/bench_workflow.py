@@ -9,8 +9,9 @@ Each figure is measured in this run, on this machine, side by side with its refe
 3. the rerun after one of the 18 exports was touched (new mtime, same bytes) and after one
    changed (new content), against the cold run (target ≤ 0.8×);
 4. cold runs of synthetic sweeps (the example generator with more α and Mach values): time,
-   peak memory, the marginal cost per added case (target ≤ 5 ms) and how the time splits
-   between Snakemake and the steps (from each rule's ``benchmark:`` file).
+   peak memory, the marginal cost per added case (target ≤ 5 ms), how the time splits
+   between Snakemake, parsing, fitting and plotting (from each rule's ``benchmark:`` file and
+   the products log), and the rerun after one export of the sweep changed.
 
 Run from the repository root: ``python -m bench.bench_workflow [--scale 180 1800 5400]``.
 """
@@ -21,6 +22,7 @@ import argparse
 import csv
 import itertools
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -30,7 +32,6 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 WORKFLOW = ("Snakefile", "config.yaml", "workflow", "cfd_exports", "profiles")
-STEPS = {"reduce_cases": "parsing and reduction", "products": "fit, tables and figures"}
 SWEEPS = {180: (12, 15), 1800: (40, 45), 5400: (60, 90)}  # cases: (alphas, Mach numbers)
 
 
@@ -71,52 +72,76 @@ def copy_workflow(target: Path) -> Path:
 
 
 def step_times(directory: Path) -> dict[str, float]:
-    times = {}
-    for rule in STEPS:
-        with (directory / "build" / "benchmarks" / f"{rule}.tsv").open() as handle:
-            times[rule] = float(next(csv.DictReader(handle, delimiter="\t"))["s"])
+    """Seconds of each part of the last run: the reduction job and the parts of the products
+    job (from the rules' ``benchmark:`` files and the products log)."""
+    with (directory / "build" / "benchmarks" / "reduce_cases.tsv").open() as handle:
+        times = {"parsing and reduction": float(next(csv.DictReader(handle, delimiter="\t"))["s"])}
+    log = (directory / "build" / "logs" / "products.log").read_text()
+    for part, seconds in re.findall(r"time of ([\w ]+): ([\d.]+) s", log):
+        times[part] = float(seconds)
+    with (directory / "build" / "benchmarks" / "products.tsv").open() as handle:
+        products = float(next(csv.DictReader(handle, delimiter="\t"))["s"])
+    times["imports and start of the products job"] = products - sum(
+        v for k, v in times.items() if k != "parsing and reduction"
+    )
     return times
 
 
-def example_runs(scratch: Path) -> None:
+def split_text(times: dict[str, float], total: float) -> str:
+    parts = [f"{name} {seconds:.2f} s" for name, seconds in times.items()]
+    return ", ".join([*parts, f"Snakemake and the rest {total - sum(times.values()):.2f} s"])
+
+
+def example_runs(scratch: Path, repeats: int = 5) -> None:
+    """The example's runs, interleaved so that each figure and its reference see the same
+    machine load; the shortest of `repeats` runs of each is the least disturbed one."""
     directory = copy_workflow(scratch / "example")
-    snakemake(directory)  # warm caches (imports, font cache)
-    cold = min(snakemake(directory, "--forceall") for _ in range(2))
-    noop = min(snakemake(directory) for _ in range(5))
-    imports = min(
-        run([sys.executable, "-c", "import pandas, lmfit, matplotlib.pyplot"], directory)[0]
-        for _ in range(3)
-    )
     one_rule = scratch / "one-rule"
     one_rule.mkdir()
     (one_rule / "Snakefile").write_text('rule all:\n    output: "x"\n    shell: "touch {output}"\n')
+    snakemake(directory)  # warm caches (imports, font cache)
     snakemake(one_rule)
-    one_rule_noop = min(snakemake(one_rule) for _ in range(5))
     export = directory / "cfd_exports" / "alpha2.5_mach0.4.frp"
-    touched, changed = [], []
-    for _ in range(2):
+    runs: dict[str, list[float]] = {}
+    splits = []
+
+    def measure(name: str, time_taken: float) -> None:
+        runs.setdefault(name, []).append(time_taken)
+
+    for _ in range(repeats):
+        measure("cold", snakemake(directory, "--forceall"))
+        splits.append((runs["cold"][-1], step_times(directory)))
+        measure("cold without the exit fix", snakemake(directory, "--forceall", "--no-hooks"))
+        measure("no-op", snakemake(directory))
+        measure("one-rule no-op", snakemake(one_rule))
+        imports = [sys.executable, "-c", "import pandas, lmfit, matplotlib.pyplot"]
+        measure("imports", run(imports, directory)[0])
         export.touch()  # a new mtime, the same bytes: Snakemake's checksum sees no change
-        touched.append(snakemake(directory))
+        measure("touched", snakemake(directory))
         export.write_text(export.read_text() + "\n")  # new content: a new CFD result
-        changed.append(snakemake(directory))
-    floor = noop + imports
+        measure("changed", snakemake(directory))
+    best = {name: min(times) for name, times in runs.items()}
+    cold, noop = best["cold"], best["no-op"]
+    floor = noop + best["imports"]
     print(
         f"cold run {cold:.2f} s; floor {floor:.2f} s (no-op {noop:.2f} s + imports "
-        f"{imports:.2f} s): ratio {cold / floor:.2f} (target <= 2)"
+        f"{best['imports']:.2f} s): ratio {cold / floor:.2f} (target <= 2)"
     )
     print(
-        f"no-op run {noop:.2f} s; one-rule no-op {one_rule_noop:.2f} s: ratio "
-        f"{noop / one_rule_noop:.2f} (target <= 1.3)"
+        f"  without releasing Snakemake's exit timer (--no-hooks): "
+        f"{best['cold without the exit fix']:.2f} s"
     )
     print(
-        f"one touched export (mtime only) {min(touched):.2f} s, one changed export "
-        f"{min(changed):.2f} s; cold {cold:.2f} s: ratios {min(touched) / cold:.2f} and "
-        f"{min(changed) / cold:.2f} (target <= 0.8)"
+        f"no-op run {noop:.2f} s; one-rule no-op {best['one-rule no-op']:.2f} s: ratio "
+        f"{noop / best['one-rule no-op']:.2f} (target <= 1.3)"
     )
     print(
-        "cold run split: "
-        + ", ".join(f"{STEPS[k]} {v:.2f} s" for k, v in step_times(directory).items())
+        f"one touched export (mtime only) {best['touched']:.2f} s, one changed export "
+        f"{best['changed']:.2f} s; cold {cold:.2f} s: ratios {best['touched'] / cold:.2f} and "
+        f"{best['changed'] / cold:.2f} (target <= 0.8)"
     )
+    total, times = min(splits)
+    print(f"fastest cold run split: {split_text(times, total)}")
 
 
 def sweep_runs(scratch: Path, sizes: list[int]) -> None:
@@ -146,14 +171,17 @@ def sweep_runs(scratch: Path, sizes: list[int]) -> None:
         elapsed, peak = run(
             [sys.executable, "-m", "snakemake", "--cores", "2", "--quiet"], directory
         )
-        split = step_times(directory)
-        results.append((size, elapsed, peak, split))
+        results.append((size, elapsed, peak))
+        print(f"sweep of {size} cases: cold {elapsed:.1f} s, peak memory {peak} MB")
+        print(f"  split: {split_text(step_times(directory), elapsed)}")
+        changed = next(exports.glob("*.frp"))
+        changed.write_text(changed.read_text() + "\n")
+        rerun = snakemake(directory)
         print(
-            f"sweep of {size} cases: cold {elapsed:.1f} s, peak memory {peak} MB; "
-            + ", ".join(f"{STEPS[k]} {v:.1f} s" for k, v in split.items())
-            + f", Snakemake and the rest {elapsed - sum(split.values()):.1f} s"
+            f"  rerun after one export changed {rerun:.1f} s: ratio {rerun / elapsed:.2f} "
+            "to the cold run"
         )
-    for (n0, t0, m0, _), (n1, t1, m1, _) in itertools.pairwise(results):
+    for (n0, t0, m0), (n1, t1, m1) in itertools.pairwise(results):
         print(
             f"{n0} -> {n1} cases: marginal cost {(t1 - t0) / (n1 - n0) * 1e3:.2f} ms per case "
             f"(target <= 5), memory {(m1 - m0) / (n1 - n0) * 1e3:.1f} kB per case"

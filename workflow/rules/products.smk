@@ -1,7 +1,8 @@
 rule products:
     """Fit Eqs 3, 4 and 6 to every case, then write the coefficients file, the case table, the
-    regression tables, the lookup tables and the figures, in one process: the imports (pandas,
-    lmfit, matplotlib) cost more than the work, so one job beats three (bench/bench_workflow.py)."""
+    regression tables, the lookup tables and the figures, in one job: the imports (pandas, lmfit,
+    matplotlib) cost more than the work, so one job beats three, and the figures are drawn in
+    forked processes that share those imports (bench/bench_workflow.py)."""
     input:
         records=rules.reduce_cases.output.records,
         style="workflow/tvcaero.mplstyle",
@@ -17,6 +18,7 @@ rule products:
         "build/logs/products.log",
     benchmark:
         "build/benchmarks/products.tsv"
+    threads: 4  # figures drawn in parallel; Snakemake lowers it to the cores it has
     resources:
         mem_mb=2000,
         runtime=15,  # minutes

@@ -26,4 +26,5 @@ run_logged(
         )
     },
     grid=sm.params.grid,
+    processes=sm.threads,
 )

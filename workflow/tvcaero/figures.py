@@ -8,6 +8,9 @@ the same inputs give the same bytes.
 from __future__ import annotations
 
 import io
+import multiprocessing
+from collections.abc import Callable
+from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 from typing import Any
 
@@ -56,36 +59,81 @@ def write_figures(
     histories: dict[str, dict[str, dict]],
     directory: str | Path,
     style: str | Path = STYLE,
+    processes: int = 1,
 ) -> None:
     """Draw Figures 5–8 and the convergence figure (from `histories`: case → quantity →
-    window statistics) and write them as PNG and PDF into `directory`."""
+    window statistics) and write them as PNG and PDF into `directory`.
+
+    Drawing is most of the pipeline's work after the imports, and the figures do not depend on
+    each other, so with ``processes > 1`` they are drawn in that many forked processes, which
+    inherit the imported libraries (where ``fork`` is not available, in this process). The
+    bytes written are the same either way.
+    """
+    global _PENDING
+    _PENDING = (_drawings(document, cases, histories), Path(directory), str(style))
+    try:
+        if processes > 1 and "fork" in multiprocessing.get_all_start_methods():
+            context = multiprocessing.get_context("fork")
+            workers = min(processes, len(FIGURES))
+            with ProcessPoolExecutor(workers, mp_context=context) as pool:
+                list(pool.map(_draw_pending, _COSTLIEST_FIRST))
+        else:
+            for name in FIGURES:
+                _draw_pending(name)
+    finally:
+        _PENDING = None
+
+
+#: The figures from the slowest to draw to the fastest, so that the workers finish together.
+_COSTLIEST_FIRST = (
+    "fig8_lift_moment_surfaces",
+    "convergence",
+    "fig5_lift_vs_mach",
+    "fig6_moment_vs_mach",
+    "fig7_drag_vs_alpha",
+)
+#: What :func:`write_figures` is drawing: the figures' builders, the folder and the style (a
+#: module global, so that forked workers inherit it rather than receive it pickled).
+_PENDING: tuple[dict[str, Callable[[], plt.Figure]], Path, str] | None = None
+
+
+def _draw_pending(name: str) -> None:
+    """Build figure `name` of the pending drawing and write it in every format."""
+    drawings, directory, style = _PENDING
+    with plt.style.context(style):
+        figure = drawings[name]()
+        # Lay out once and keep that layout and its tight bounding box for every format
+        # (savefig would lay out and draw the figure twice per format).
+        figure.draw_without_rendering()
+        figure.set_layout_engine("none")
+        bbox = figure.get_tightbbox().padded(plt.rcParams["savefig.pad_inches"])
+        for ext in FORMATS:
+            buffer = io.BytesIO()
+            figure.savefig(buffer, format=ext, metadata=_METADATA[ext], bbox_inches=bbox)
+            write_atomic(directory / f"{name}.{ext}", buffer.getvalue())
+        plt.close(figure)
+
+
+def _drawings(
+    document: dict[str, Any], cases: pd.DataFrame, histories: dict[str, dict[str, dict]]
+) -> dict[str, Callable[[], plt.Figure]]:
+    """A builder for each figure of :data:`FIGURES`, from the coefficients document."""
     params = {
         n: {p: v["value"] for p, v in c["parameters"].items()}
         for n, c in document["coefficients"].items()
     }
-    mach_range = (document["validity"]["mach"]["min"], document["validity"]["mach"]["max"])
-    alpha_range = (
-        document["validity"]["alpha_deg"]["min"],
-        document["validity"]["alpha_deg"]["max"],
-    )
-    with plt.style.context(str(style)):
-        figures = {
-            "fig5_lift_vs_mach": _versus_mach("CL", params["CL"], cases, mach_range),
-            "fig6_moment_vs_mach": _versus_mach("CM", params["CM"], cases, mach_range),
-            "fig7_drag_vs_alpha": _drag_versus_alpha(params["CD"], cases, alpha_range),
-            "fig8_lift_moment_surfaces": _surfaces(params, cases, mach_range, alpha_range),
-            "convergence": _convergence(
-                histories,
-                set(cases.loc[~cases["converged"], "case"]),
-                document["provenance"]["convergence"]["max_relative_drift"],
-            ),
-        }
-        for name, figure in figures.items():
-            for ext in FORMATS:
-                buffer = io.BytesIO()
-                figure.savefig(buffer, format=ext, metadata=_METADATA[ext])
-                write_atomic(Path(directory) / f"{name}.{ext}", buffer.getvalue())
-            plt.close(figure)
+    validity = document["validity"]
+    mach_range = (validity["mach"]["min"], validity["mach"]["max"])
+    alpha_range = (validity["alpha_deg"]["min"], validity["alpha_deg"]["max"])
+    failed = set(cases.loc[~cases["converged"], "case"])
+    limit = document["provenance"]["convergence"]["max_relative_drift"]
+    return {
+        "fig5_lift_vs_mach": lambda: _versus_mach("CL", params["CL"], cases, mach_range),
+        "fig6_moment_vs_mach": lambda: _versus_mach("CM", params["CM"], cases, mach_range),
+        "fig7_drag_vs_alpha": lambda: _drag_versus_alpha(params["CD"], cases, alpha_range),
+        "fig8_lift_moment_surfaces": lambda: _surfaces(params, cases, mach_range, alpha_range),
+        "convergence": lambda: _convergence(histories, failed, limit),
+    }
 
 
 def _versus_mach(name: str, values: dict, cases: pd.DataFrame, mach_range) -> plt.Figure:
@@ -170,20 +218,31 @@ def _mark_unconverged(axes, cases: pd.DataFrame, x: str, y: str) -> None:
         )
 
 
+#: The convergence figure shows at most this many cases, those with the largest drifts.
+CONVERGENCE_CASES_SHOWN = 40
+
+
 def _convergence(
     histories: dict[str, dict[str, dict]], failed: set[str], limit: float
 ) -> plt.Figure:
-    """Left: every case's report-file histories over their windows, as deviation from the
-    window mean relative to that mean. Right: each case's largest drift against the limit."""
+    """Left: the report-file histories of the shown cases over their windows, as deviation
+    from the window mean relative to that mean. Right: each shown case's largest drift against
+    the limit. A sweep of many cases shows the :data:`CONVERGENCE_CASES_SHOWN` with the largest
+    drifts (every failed case first), so the figure stays readable and quick to draw."""
     figure, (history_axes, drift_axes) = plt.subplots(
-        1, 2, figsize=(11.0, 4.6), gridspec_kw={"width_ratios": [1.6, 1.0]}
-    )
-    drifts = {}
-    for case, quantities in sorted(histories.items()):
-        for _, stat in sorted(quantities.items()):
+        1, 2, figsize=(11.0, 4.6), gridspec_kw={"width_ratios": [1.6, 1.0]}, layout="constrained"
+    )  # constrained: room for the case names between the panels
+    drifts = {
+        case: max(stat["drift"] for stat in quantities.values())
+        for case, quantities in sorted(histories.items())
+        if quantities
+    }
+    shown = sorted(drifts, key=lambda case: (-drifts[case], case))[:CONVERGENCE_CASES_SHOWN]
+    for case in sorted(shown):
+        bad = case in failed
+        for _, stat in sorted(histories[case].items()):
             values = np.asarray(stat["history"])
             steps = np.linspace(stat["first"], stat["last"], len(values)) - stat["last"]
-            bad = case in failed
             history_axes.plot(
                 steps,
                 (values - stat["mean"]) / (abs(stat["mean"]) or 1.0),
@@ -191,17 +250,18 @@ def _convergence(
                 alpha=0.9 if bad else 0.3,
                 linewidth=1.2 if bad else 0.7,
             )
-        if quantities:
-            drifts[case] = max(stat["drift"] for stat in quantities.values())
     history_axes.set_xlabel("Iteration or time step, relative to the last one")
     history_axes.set_ylabel("(value − window mean) / |window mean|")
-    history_axes.set_title("Report-file histories over the averaging window", fontsize=9)
+    history_axes.ticklabel_format(axis="y", style="sci", scilimits=(-3, 3))
+    what = "Report-file histories over the averaging window"
+    if len(shown) < len(drifts):
+        what += f" ({len(shown)} of {len(drifts)} cases: the largest drifts)"
+    history_axes.set_title(what, fontsize=9)
     if drifts:
-        names = list(drifts)
         drift_axes.barh(
-            names,
-            [max(drifts[n], 1e-12) for n in names],
-            color=["tab:red" if n in failed else "tab:green" for n in names],
+            shown,
+            [max(drifts[n], 1e-12) for n in shown],
+            color=["tab:red" if n in failed else "tab:green" for n in shown],
         )
         drift_axes.axvline(limit, color="black", linestyle="--", label=f"limit {limit:g}")
         drift_axes.set_xscale("log")
@@ -221,7 +281,10 @@ def _convergence(
             axes.set_xticks([])
             axes.set_yticks([])
     drift_axes.set_xlabel("largest drift of the window mean (relative)")
-    drift_axes.set_title("Convergence check per case (red: failed)", fontsize=9)
+    title = "Convergence check per case"
+    if drifts:
+        title += f" ({len(failed & set(drifts))} of {len(drifts)} failed, in red)"
+    drift_axes.set_title(title, fontsize=9)
     return figure
 
 

@@ -12,7 +12,7 @@ never by position.
 
 from __future__ import annotations
 
-import bisect
+import functools
 import math
 import re
 from dataclasses import dataclass
@@ -83,35 +83,51 @@ def parse_report_file(text: str, path: str = "<text>") -> ReportFile:
         names = header
     if len(names) < 1:
         raise FluentParseError("the report file names no columns", path, first_row)
-    index, rows = _rows(lines, first_row, len(names), path)
-    if not index:
+    table = _rows(lines, first_row, len(names), path)
+    if not len(table):
         raise FluentParseError("the report file has no rows of values", path, first_row + 1)
-    values = np.array(rows, dtype=float).reshape(len(index), len(names) - 1)
+    index = table[:, 0]
     keep = _after_restarts(index)
-    return ReportFile(path, title, names[0], tuple(names[1:]), np.array(index)[keep], values[keep])
+    return ReportFile(path, title, names[0], tuple(names[1:]), index[keep], table[keep, 1:])
 
 
-def _after_restarts(index: list[float]) -> list[int]:
-    """Rows that survive the restarts: a row whose step is not after the previous kept one
-    starts a restart from there, which replaces every earlier row from that step on (also the
-    abandoned run's tail beyond where the restart stopped)."""
-    kept: list[int] = []
-    steps: list[float] = []
-    for row, step in enumerate(index):
-        if steps and step <= steps[-1]:
-            cut = bisect.bisect_left(steps, step)
-            del kept[cut:], steps[cut:]
-        kept.append(row)
-        steps.append(step)
-    return kept
+def _after_restarts(index: np.ndarray) -> np.ndarray:
+    """Mask of the rows that survive the restarts. A row whose step is not after the previous
+    one starts a restart from that step, which replaces every earlier row from that step on
+    (also the abandoned run's tail beyond where the restart stopped); so a row survives exactly
+    when every later row has a larger step."""
+    later_minimum = np.minimum.accumulate(index[::-1])[::-1]
+    return index < np.append(later_minimum[1:], np.inf)
 
 
 def read_report_file(path: str | Path) -> ReportFile:
     return parse_report_file(decode(Path(path).read_bytes()), str(path))
 
 
-def _rows(lines: list[str], start: int, width: int, path: str):
-    index, rows = [], []
+_NUMBER_TEXT = NUMBER.pattern.strip("^$")
+
+
+@functools.cache
+def _block_of_rows(width: int) -> re.Pattern:
+    """A whole data block of rows of `width` numbers each (blank lines allowed)."""
+    row = rf"[ \t]*(?:{_NUMBER_TEXT}(?:[ \t]+{_NUMBER_TEXT}){{{width - 1}}}[ \t]*)?"
+    return re.compile(rf"{row}(?:\n{row})*")
+
+
+def _rows(lines: list[str], start: int, width: int, path: str) -> np.ndarray:
+    """The rows of numbers from line `start` on, shape (rows, `width`). A block that is all
+    numbers, as Fluent writes it, is converted at once; otherwise the rows are read one by one
+    to name the first bad line."""
+    block = "\n".join(lines[start:])
+    if _block_of_rows(width).fullmatch(block):
+        table = np.array(block.split(), dtype=float).reshape(-1, width)
+        if np.isfinite(table).all():
+            return table
+    return np.array(_checked_rows(lines, start, width, path), dtype=float).reshape(-1, width)
+
+
+def _checked_rows(lines: list[str], start: int, width: int, path: str) -> list[float]:
+    rows = []
     for number, line in enumerate(lines[start:], start=start + 1):
         tokens = line.split()
         if not tokens:
@@ -133,9 +149,8 @@ def _rows(lines: list[str], start: int, width: int, path: str):
             raise FluentParseError(
                 f"non-finite value in {line.strip()!r}: the solution diverged", path, number
             )
-        index.append(numbers[0])
-        rows.extend(numbers[1:])
-    return index, rows
+        rows.extend(numbers)
+    return rows
 
 
 def _quoted(line: str, path: str, number: int) -> str:

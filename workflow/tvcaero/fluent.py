@@ -43,6 +43,13 @@ _UNIT_HEADER = re.compile(r"^\s+(Forces|Moments)\s*[(\[]([^()\[\]]*)[)\]]\s+Coef
 _COLUMN_HEADER = re.compile(r"^Zone\s+Pressure\s+Viscous\s+Total\s+Pressure\s+Viscous\s+Total$")
 _RULE = re.compile(r"^-{25}(?: -+)+$")
 _CELLS_PER_ROW = 6
+_N = NUMBER.pattern.strip("^$")
+#: A well-formed zone row, checked in one match (the cells of zone rows are not used): the
+#: zone name up to the first space, then six numbers or six ``(x y z)`` triples.
+_WELL_FORMED_ROW = {
+    "scalar": re.compile(rf"[^ ]* \s*{_N}(?:\s+{_N}){{5}}\s*"),
+    "vector": re.compile(rf"[^ ]* \s*(?:\(\s*{_N}\s+{_N}\s+{_N}\s*\)\s*){{6}}"),
+}
 _TOTAL_COLUMN = 2  # Pressure, Viscous, Total (dimensional), then the three coefficients
 
 
@@ -165,7 +172,8 @@ def _parse_table(
                 "the table ends before its '-----' rule and 'Net' row: the table is truncated",
                 index,
             )
-        _parse_row(lines[index], form, lambda m, i=index: fail(m, i))
+        if not _WELL_FORMED_ROW[form].fullmatch(lines[index]):
+            _parse_row(lines[index], form, lambda m, i=index: fail(m, i))  # says what is wrong
         index += 1
     if index >= len(lines):
         raise fail(

@@ -8,12 +8,14 @@ Each figure is measured in this run, on this machine, side by side with its refe
 2. no-op run against a no-op run of a one-rule Snakefile (target ≤ 1.3×);
 3. the rerun after one of the 18 exports was touched (new mtime, same bytes) and after one
    changed (new content), against the cold run (target ≤ 0.8×);
-4. cold runs of synthetic sweeps (the example generator with more α and Mach values): time,
+4. cold runs of synthetic sweeps (the example generator with more α and Mach values, as
+   force tables and, smaller, as report files with convergence histories): time,
    peak memory, the marginal cost per added case (target ≤ 5 ms), how the time splits
    between Snakemake, parsing, fitting and plotting (from each rule's ``benchmark:`` file and
    the products log), and the rerun after one export of the sweep changed.
 
-Run from the repository root: ``python -m bench.bench_workflow [--scale 180 1800 5400]``.
+Run from the repository root: ``python -m bench.bench_workflow [--scale 180 1800 5400]
+[--report-file-scale 180 1800]`` (an empty list skips those sweeps).
 """
 
 from __future__ import annotations
@@ -144,11 +146,24 @@ def example_runs(scratch: Path, repeats: int = 5) -> None:
     print(f"fastest cold run split: {split_text(times, total)}")
 
 
-def sweep_runs(scratch: Path, sizes: list[int]) -> None:
+#: The example's two forms: (extra Snakemake arguments, a glob of its exports).
+FORMS = {
+    "force tables": ((), "*.frp"),
+    "report files": (
+        ("--configfile", "cfd_exports/report_files/config.yaml"),
+        "report_files/*/drag-rfile.out",
+    ),
+}
+
+
+def sweep_runs(scratch: Path, sizes: list[int], form: str = "force tables") -> None:
+    """Cold runs of the sweeps in one form of the example, and a rerun of each after one
+    export changed."""
+    arguments, pattern = FORMS[form]
     results = []
     for size in sizes:
         alphas, machs = SWEEPS[size]
-        directory = copy_workflow(scratch / f"sweep{size}")
+        directory = copy_workflow(scratch / f"sweep{size}-{form.replace(' ', '-')}")
         exports = directory / "cfd_exports"
         shutil.rmtree(exports)
         alpha_values = [str(5 * i / (alphas - 1)) for i in range(alphas)]
@@ -168,15 +183,17 @@ def sweep_runs(scratch: Path, sizes: list[int]) -> None:
             check=True,
             capture_output=True,
         )
+        config = ROOT / "cfd_exports" / "report_files" / "config.yaml"
+        shutil.copy2(config, exports / "report_files" / "config.yaml")
         elapsed, peak = run(
-            [sys.executable, "-m", "snakemake", "--cores", "2", "--quiet"], directory
+            [sys.executable, "-m", "snakemake", "--cores", "2", "--quiet", *arguments], directory
         )
         results.append((size, elapsed, peak))
-        print(f"sweep of {size} cases: cold {elapsed:.1f} s, peak memory {peak} MB")
+        print(f"sweep of {size} cases ({form}): cold {elapsed:.1f} s, peak memory {peak} MB")
         print(f"  split: {split_text(step_times(directory), elapsed)}")
-        changed = next(exports.glob("*.frp"))
+        changed = next(iter(sorted(exports.glob(pattern))))
         changed.write_text(changed.read_text() + "\n")
-        rerun = snakemake(directory)
+        rerun = snakemake(directory, *arguments)
         print(
             f"  rerun after one export changed {rerun:.1f} s: ratio {rerun / elapsed:.2f} "
             "to the cold run"
@@ -198,12 +215,22 @@ def main(argv: list[str] | None = None) -> None:
         choices=sorted(SWEEPS),
         help="sweep sizes (none: skip the sweeps)",
     )
+    parser.add_argument(
+        "--report-file-scale",
+        type=int,
+        nargs="*",
+        default=[180, 1800],
+        choices=sorted(SWEEPS),
+        help="sweep sizes of the report-file form (3 files and histories per case)",
+    )
     args = parser.parse_args(argv)
     print(f"machine: {os.cpu_count()} cores, Python {sys.version.split()[0]}")
     with tempfile.TemporaryDirectory() as scratch:
         example_runs(Path(scratch))
         if args.scale:
             sweep_runs(Path(scratch), args.scale)
+        if args.report_file_scale:
+            sweep_runs(Path(scratch), args.report_file_scale, "report files")
 
 
 if __name__ == "__main__":

@@ -1,6 +1,7 @@
 """File helpers: atomic writes with the usual permissions, the publish copier, and the release
 of Snakemake's exit timer."""
 
+import json
 import os
 import stat
 import threading
@@ -58,3 +59,17 @@ def test_release_scheduler_timers_ends_pending_timers_at_once():
     timer.join(timeout=60.0)  # a cancelled timer's thread ends without waiting out its delay
     assert not timer.is_alive()
     assert not fired.is_set()
+
+
+def test_compact_json_of_a_list_is_its_items_joined():
+    """reduce_cases_step writes build/cases.json by joining the cached records' compact texts;
+    that must be the very text dumps_json gives for the list."""
+    records = [
+        {"case": "alpha2.5_mach0.4", "CL": 0.1234567890123, "history": [1.0, -2.5e-07, 3.0]},
+        {"case": "α0", "converged": True, "convergence": {}},
+    ]
+    items = [files.dumps_json(record, compact=True).rstrip("\n") for record in records]
+    joined = "[" + ",".join(items) + "]\n"
+    assert joined == files.dumps_json(records, compact=True)
+    assert json.loads(joined) == records
+    assert files.dumps_json(records) != joined  # the products keep their indented form

@@ -45,12 +45,18 @@ def sha256(path: str | Path) -> str:
     return hashlib.sha256(Path(path).read_bytes()).hexdigest()
 
 
-def dumps_json(document: Any) -> str:
-    """JSON text with the document's own key order, two-space indent and a final newline.
+def dumps_json(document: Any, *, compact: bool = False) -> str:
+    """JSON text with the document's own key order, two-space indent (none if `compact`) and a
+    final newline.
 
     Floats are written by Python's shortest round-trip repr, so the text is the same on every
-    run with the same values.
+    run with the same values. `compact` is for the intermediate files: the json module encodes
+    indented text in Python but compact text in C, about ten times faster.
     """
+    if compact:
+        return (
+            json.dumps(document, separators=(",", ":"), ensure_ascii=False, allow_nan=False) + "\n"
+        )
     return json.dumps(document, indent=2, ensure_ascii=False, allow_nan=False) + "\n"
 
 

@@ -57,33 +57,38 @@ def _zone_base(column: str) -> str | None:
     return match.group("name") if match else None
 
 
+_REPORT_FILE_START = re.compile(r'\ufeff*[^\S\r\n]*"[^\r\n]*(?:\r\n|\r|\n)[^\S\r\n]*"')
+
+
 def is_report_file(text: str) -> bool:
     """Whether `text` starts like a report file: a quoted title line, then a quoted header."""
-    lines = text.lstrip("\ufeff").splitlines()[:2]
-    return len(lines) == 2 and all(line.strip().startswith('"') for line in lines)
+    return _REPORT_FILE_START.match(text) is not None
 
 
 def parse_report_file(text: str, path: str = "<text>") -> ReportFile:
     """The report file in `text`; `path` names it in errors (:class:`FluentParseError`)."""
-    lines = re.split(r"\r\n|\r|\n", text.removeprefix("\ufeff"))
-    if lines and lines[-1] == "":
-        lines.pop()
-    if len(lines) < 2:
+    body = text.removeprefix("\ufeff")
+    if "\r" in body:
+        body = body.replace("\r\n", "\n").replace("\r", "\n")
+    head = body.split("\n", 3)  # title, header, the column list (or a row), the rest
+    if head[-1] == "":
+        head.pop()  # the final newline ends the last line; it starts no new one
+    if len(head) < 2:
         raise FluentParseError("too short for a report file (title and header lines)", path, 1)
-    title = _quoted(lines[0], path, 1)
-    header = _quoted_all(lines[1], path, 2)
-    first_row = 2
-    if len(lines) > 2 and lines[2].lstrip().startswith("("):
-        inner = lines[2].strip()
+    title = _quoted(head[0], path, 1)
+    header = _quoted_all(head[1], path, 2)
+    if len(head) > 2 and head[2].lstrip().startswith("("):
+        inner = head[2].strip()
         if not inner.endswith(")"):
             raise FluentParseError("the column list does not end with ')'", path, 3)
         names = _quoted_all(inner[1:-1], path, 3)
         first_row = 3
     else:  # legacy monitor history: the quoted header names the columns
         names = header
+        first_row = 2
     if len(names) < 1:
         raise FluentParseError("the report file names no columns", path, first_row)
-    table = _rows(lines, first_row, len(names), path)
+    table = _rows("\n".join(head[first_row:]), first_row, len(names), path)
     if not len(table):
         raise FluentParseError("the report file has no rows of values", path, first_row + 1)
     index = table[:, 0]
@@ -114,21 +119,21 @@ def _block_of_rows(width: int) -> re.Pattern:
     return re.compile(rf"{row}(?:\n{row})*")
 
 
-def _rows(lines: list[str], start: int, width: int, path: str) -> np.ndarray:
-    """The rows of numbers from line `start` on, shape (rows, `width`). A block that is all
-    numbers, as Fluent writes it, is converted at once; otherwise the rows are read one by one
-    to name the first bad line."""
-    block = "\n".join(lines[start:])
+def _rows(block: str, start: int, width: int, path: str) -> np.ndarray:
+    """The rows of numbers of `block` (the file from line `start` + 1 on, LF line ends), shape
+    (rows, `width`). A block that is all numbers, as Fluent writes it, is converted at once;
+    otherwise its rows are read one by one to name the first bad line."""
     if _block_of_rows(width).fullmatch(block):
         table = np.array(block.split(), dtype=float).reshape(-1, width)
         if np.isfinite(table).all():
             return table
-    return np.array(_checked_rows(lines, start, width, path), dtype=float).reshape(-1, width)
+    rows = _checked_rows(block.split("\n"), start, width, path)
+    return np.array(rows, dtype=float).reshape(-1, width)
 
 
 def _checked_rows(lines: list[str], start: int, width: int, path: str) -> list[float]:
     rows = []
-    for number, line in enumerate(lines[start:], start=start + 1):
+    for number, line in enumerate(lines, start=start + 1):
         tokens = line.split()
         if not tokens:
             continue

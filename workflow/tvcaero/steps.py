@@ -32,6 +32,9 @@ def reduce_cases_step(
     and ``state``. A case whose exports, state and settings are unchanged since it was last
     reduced is read back from `cache` (keyed by their SHA-256), so one changed export costs one
     reduction, not one per case. Every failing case is reported, not only the first.
+
+    The records stay JSON text (compact, one per cache entry) and `output` is their list, so a
+    cached case is never decoded and encoded again.
     """
     records, problems, reused, current = [], [], 0, set()
     for case, entry in sorted(cases.items()):
@@ -39,7 +42,7 @@ def reduce_cases_step(
         cached = Path(cache) / f"{key}.json"
         current.add(cached.name)
         if cached.is_file():
-            records.append(json.loads(cached.read_text()))
+            records.append(cached.read_text().rstrip("\n"))
             reused += 1
             continue
         try:
@@ -54,8 +57,9 @@ def reduce_cases_step(
         except TvcaeroError as e:
             problems.append(str(e))
             continue
-        write_atomic(cached, dumps_json(record))
-        records.append(record)
+        text = dumps_json(record, compact=True)
+        write_atomic(cached, text)
+        records.append(text.rstrip("\n"))
     for stale in Path(cache).glob("*.json"):  # entries of cases no longer as they were
         if stale.name not in current:
             stale.unlink()
@@ -69,7 +73,7 @@ def reduce_cases_step(
         reused,
         cache,
     )
-    write_atomic(output, dumps_json(records))
+    write_atomic(output, "[" + ",".join(records) + "]\n")  # = dumps_json(list, compact=True)
 
 
 def _cache_key(entry: dict, reduction: dict, reports: dict) -> str:

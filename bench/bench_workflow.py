@@ -7,7 +7,7 @@ Each figure is measured in this run, on this machine, side by side with its refe
    (target: cold ≤ 2× floor);
 2. no-op run against a no-op run of a one-rule Snakefile (target ≤ 1.3×);
 3. the rerun after one of the 18 exports was touched (new mtime, same bytes) and after one
-   changed (new content), against the cold run (target ≤ 0.8×);
+   case got a new CFD result (new numbers), against the cold run (target ≤ 0.8×);
 4. cold runs of synthetic sweeps (the example generator with more α and Mach values, as
    force tables and, smaller, as report files with convergence histories): time,
    peak memory, the marginal cost per added case (target ≤ 5 ms), how the time splits
@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import dataclasses
 import itertools
 import os
 import re
@@ -94,6 +95,26 @@ def split_text(times: dict[str, float], total: float) -> str:
     return ", ".join([*parts, f"Snakemake and the rest {total - sum(times.values()):.2f} s"])
 
 
+def new_cfd_result(exports: Path, form: str, step: int) -> None:
+    """Write new exports for the first case of the manifest, as a rerun of that CFD case would:
+    the example generator's coefficients for its α and Mach, raised by `step` × 0.1 %."""
+    from tvcaero.example import example_cases, half_model_histories, half_model_tables
+
+    with (exports / "cases.csv").open() as handle:
+        row = next(csv.DictReader(handle))
+    (case,) = example_cases([float(row["alpha_deg"])], [float(row["mach"])])
+    factor = 1.0 + 1e-3 * step
+    case = dataclasses.replace(
+        case, file=row["file"], CL=case.CL * factor, CD=case.CD * factor, CM=case.CM * factor
+    )
+    if form == "force tables":
+        (exports / case.file).write_text(half_model_tables(case), newline="\n")
+        return
+    folder = exports / "report_files" / case.file.removesuffix(".frp")
+    for name, text in half_model_histories(case).items():
+        (folder / name).write_text(text, newline="\n")
+
+
 def example_runs(scratch: Path, repeats: int = 5) -> None:
     """The example's runs, interleaved so that each figure and its reference see the same
     machine load; the shortest of `repeats` runs of each is the least disturbed one."""
@@ -110,7 +131,7 @@ def example_runs(scratch: Path, repeats: int = 5) -> None:
     def measure(name: str, time_taken: float) -> None:
         runs.setdefault(name, []).append(time_taken)
 
-    for _ in range(repeats):
+    for repeat in range(1, repeats + 1):
         measure("cold", snakemake(directory, "--forceall"))
         splits.append((runs["cold"][-1], step_times(directory)))
         measure("cold without the exit fix", snakemake(directory, "--forceall", "--no-hooks"))
@@ -120,7 +141,7 @@ def example_runs(scratch: Path, repeats: int = 5) -> None:
         measure("imports", run(imports, directory)[0])
         export.touch()  # a new mtime, the same bytes: Snakemake's checksum sees no change
         measure("touched", snakemake(directory))
-        export.write_text(export.read_text() + "\n")  # new content: a new CFD result
+        new_cfd_result(directory / "cfd_exports", "force tables", repeat)
         measure("changed", snakemake(directory))
     best = {name: min(times) for name, times in runs.items()}
     cold, noop = best["cold"], best["no-op"]
@@ -146,20 +167,17 @@ def example_runs(scratch: Path, repeats: int = 5) -> None:
     print(f"fastest cold run split: {split_text(times, total)}")
 
 
-#: The example's two forms: (extra Snakemake arguments, a glob of its exports).
+#: The example's two forms: the extra Snakemake arguments that select each.
 FORMS = {
-    "force tables": ((), "*.frp"),
-    "report files": (
-        ("--configfile", "cfd_exports/report_files/config.yaml"),
-        "report_files/*/drag-rfile.out",
-    ),
+    "force tables": (),
+    "report files": ("--configfile", "cfd_exports/report_files/config.yaml"),
 }
 
 
 def sweep_runs(scratch: Path, sizes: list[int], form: str = "force tables") -> None:
     """Cold runs of the sweeps in one form of the example, and a rerun of each after one
     export changed."""
-    arguments, pattern = FORMS[form]
+    arguments = FORMS[form]
     results = []
     for size in sizes:
         alphas, machs = SWEEPS[size]
@@ -191,8 +209,7 @@ def sweep_runs(scratch: Path, sizes: list[int], form: str = "force tables") -> N
         results.append((size, elapsed, peak))
         print(f"sweep of {size} cases ({form}): cold {elapsed:.1f} s, peak memory {peak} MB")
         print(f"  split: {split_text(step_times(directory), elapsed)}")
-        changed = next(iter(sorted(exports.glob(pattern))))
-        changed.write_text(changed.read_text() + "\n")
+        new_cfd_result(exports, form, 1)
         rerun = snakemake(directory, *arguments)
         print(
             f"  rerun after one export changed {rerun:.1f} s: ratio {rerun / elapsed:.2f} "

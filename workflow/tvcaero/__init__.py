@@ -10,14 +10,16 @@ Negandhi et al. (:mod:`tvcaero.models`, :mod:`tvcaero.fitting`) and writes
 The evaluator, :class:`AeroModel` (:mod:`tvcaero.model`), combines the fitted static models
 with the damping terms from the fin geometry (:mod:`tvcaero.damping`) for simulations.
 
-Only light modules are imported here, because Snakemake imports this package while it parses
-the workflow: :class:`AeroModel` is loaded on first use, and the fitting and plotting modules
-load lmfit and matplotlib only when imported.
+Only the error classes are imported here, because Snakemake imports this package while it
+parses the workflow and every job imports it: the other names are loaded on first use, and the
+fitting and plotting modules load lmfit and matplotlib only when imported.
 """
 
-from importlib.metadata import PackageNotFoundError, version
+from __future__ import annotations
 
-from .config import load_settings
+from importlib import import_module
+from typing import TYPE_CHECKING
+
 from .errors import (
     CoefficientsFileError,
     ConfigError,
@@ -27,20 +29,38 @@ from .errors import (
     ReductionError,
     TvcaeroError,
 )
-from .fluent import Block, parse_blocks, read_blocks
-from .manifest import Case, read_manifest
 
-try:
-    __version__ = version("tvcaero")
-except PackageNotFoundError:  # running from a source tree that was not installed
-    __version__ = "0+unknown"
+if TYPE_CHECKING:
+    from .config import load_settings
+    from .fluent import Block, parse_blocks, read_blocks
+    from .manifest import Case, read_manifest
+    from .model import AeroModel, EvaluationError, ExtrapolationWarning
+
+#: The public names defined in submodules, loaded on first use (``python -m tvcaero.files``,
+#: the publish step, then imports neither NumPy nor importlib.metadata).
+_LAZY = {
+    "AeroModel": "model",
+    "EvaluationError": "model",
+    "ExtrapolationWarning": "model",
+    "Block": "fluent",
+    "parse_blocks": "fluent",
+    "read_blocks": "fluent",
+    "Case": "manifest",
+    "read_manifest": "manifest",
+    "load_settings": "config",
+}
 
 
 def __getattr__(name: str):
-    if name in ("AeroModel", "EvaluationError", "ExtrapolationWarning"):
-        from . import model
+    if name == "__version__":
+        from importlib.metadata import PackageNotFoundError, version
 
-        return getattr(model, name)
+        try:
+            return version("tvcaero")
+        except PackageNotFoundError:  # running from a source tree that was not installed
+            return "0+unknown"
+    if name in _LAZY:
+        return getattr(import_module(f".{_LAZY[name]}", __name__), name)
     raise AttributeError(f"module 'tvcaero' has no attribute {name!r}")
 
 

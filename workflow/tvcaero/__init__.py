@@ -17,6 +17,7 @@ fitting and plotting modules load lmfit and matplotlib only when imported.
 
 from __future__ import annotations
 
+from functools import cache
 from importlib import import_module
 from typing import TYPE_CHECKING
 
@@ -51,14 +52,19 @@ _LAZY = {
 }
 
 
+@cache
+def _version() -> str:
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("tvcaero")
+    except PackageNotFoundError:  # running from a source tree that was not installed
+        return "0+unknown"
+
+
 def __getattr__(name: str):
     if name == "__version__":
-        from importlib.metadata import PackageNotFoundError, version
-
-        try:
-            return version("tvcaero")
-        except PackageNotFoundError:  # running from a source tree that was not installed
-            return "0+unknown"
+        return _version()  # read once: the package metadata is parsed on every lookup
     if name in _LAZY:
         return getattr(import_module(f".{_LAZY[name]}", __name__), name)
     raise AttributeError(f"module 'tvcaero' has no attribute {name!r}")

@@ -165,15 +165,7 @@ def test_transient_files_keep_flow_time_as_a_column():
     report = read_report_file(DATA / UNSTEADY1)
     flow_time = report.series("flow-time")
     assert flow_time[0] == 3e-06 and flow_time[-1] == 21.04001
-    assert report.definitions() == {
-        "cd-1-stabaxis",
-        "cl-1-stabaxis",
-        "cm-1",
-        "fx-1-stabaxis",
-        "fz-1-stabaxis",
-        "max-mach",
-        "my-1",
-    }
+    assert report.definitions() == set(SAMPLES[UNSTEADY1].columns) - {"flow-time"}
     drl = read_report_file(DATA / DRL_DRAG)
     assert drl.index[0] == 20241 and drl.index[-1] == 20340
     assert drl.series("flow-time")[-1] == 20.34000076293945

@@ -30,8 +30,10 @@ from .units import fluent_label_units
 
 Vector = tuple[float, float, float]
 
-#: A number as Fluent prints one (%g): no NaN, no digit separators, ASCII digits only.
-NUMBER = re.compile(r"^[+-]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)?$")
+#: A number as Fluent prints one (%g): no NaN, no digit separators, ASCII digits only; the
+#: pattern (for larger patterns) and the whole-token match.
+NUMBER_TEXT = r"[+-]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)?"
+NUMBER = re.compile(rf"^{NUMBER_TEXT}$")
 _TRIPLE = r"\(([^()]*)\)"
 _TITLES = (
     ("force", "vector", re.compile(r"^Forces$")),
@@ -43,12 +45,12 @@ _UNIT_HEADER = re.compile(r"^\s+(Forces|Moments)\s*[(\[]([^()\[\]]*)[)\]]\s+Coef
 _COLUMN_HEADER = re.compile(r"^Zone\s+Pressure\s+Viscous\s+Total\s+Pressure\s+Viscous\s+Total$")
 _RULE = re.compile(r"^-{25}(?: -+)+$")
 _CELLS_PER_ROW = 6
-_N = NUMBER.pattern.strip("^$")
+_TRIPLE_TEXT = rf"{NUMBER_TEXT}\s+{NUMBER_TEXT}\s+{NUMBER_TEXT}"  # inside "(x y z)"
 #: A well-formed zone row, checked in one match (the cells of zone rows are not used): the
 #: zone name up to the first space, then six numbers or six ``(x y z)`` triples.
 _WELL_FORMED_ROW = {
-    "scalar": re.compile(rf"[^ ]* \s*{_N}(?:\s+{_N}){{5}}\s*"),
-    "vector": re.compile(rf"[^ ]* \s*(?:\(\s*{_N}\s+{_N}\s+{_N}\s*\)\s*){{6}}"),
+    "scalar": re.compile(rf"[^ ]* \s*{NUMBER_TEXT}(?:\s+{NUMBER_TEXT}){{5}}\s*"),
+    "vector": re.compile(rf"[^ ]* \s*(?:\(\s*{_TRIPLE_TEXT}\s*\)\s*){{6}}"),
 }
 _TOTAL_COLUMN = 2  # Pressure, Viscous, Total (dimensional), then the three coefficients
 

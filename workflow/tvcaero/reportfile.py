@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from .errors import FluentParseError
-from .fluent import NUMBER, decode
+from .fluent import NUMBER, NUMBER_TEXT, decode
 
 _QUOTED = re.compile(r'"([^"]*)"')
 _ZONE_COLUMN = re.compile(r"^(?P<name>.+)\((?P<zone>[^()]*)\)$")
@@ -109,13 +109,10 @@ def read_report_file(path: str | Path) -> ReportFile:
     return parse_report_file(decode(Path(path).read_bytes()), str(path))
 
 
-_NUMBER_TEXT = NUMBER.pattern.strip("^$")
-
-
 @functools.cache
 def _block_of_rows(width: int) -> re.Pattern:
     """A whole data block of rows of `width` numbers each (blank lines allowed)."""
-    row = rf"[ \t]*(?:{_NUMBER_TEXT}(?:[ \t]+{_NUMBER_TEXT}){{{width - 1}}}[ \t]*)?"
+    row = rf"[ \t]*(?:{NUMBER_TEXT}(?:[ \t]+{NUMBER_TEXT}){{{width - 1}}}[ \t]*)?"
     return re.compile(rf"{row}(?:\n{row})*")
 
 

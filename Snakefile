@@ -12,9 +12,8 @@ from snakemake.utils import min_version
 min_version("9.20")
 
 
-configfile: "config.yaml"
-
-
+# No `configfile:` directive: Snakemake's loader would evaluate YTE templates (code) in
+# config.yaml. workflow/rules/common.smk reads it as plain data (tvcaero.configfile).
 report: "workflow/report/workflow.rst"
 
 

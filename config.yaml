@@ -23,7 +23,7 @@ geometry:                      # fin set and CG for the damping terms (paper Sec
   leading_edge_sweep_length: 4 in    # axial distance from the root leading edge to the tip leading edge
   body_radius_at_fins: 3 in          # r_t
   fin_trailing_edge_from_nose: 96 in # x_l
-  cg_from_nose: 60 in                # x_CG with a full motor (the point reference.moment_center names)
+  nose_tip: [0 ft, 0 ft, 0 ft]       # in the export's coordinates; x_CG = 60 in, from here to reference.moment_center along the flow at α = 0
 damping:                       # choices the corrected formulas leave open
   fin_count_factor: true       # lift slope of N/2 fins in the pitch plane (Eq 11 as printed is one fin)
   body_interference: true      # times 1 + r_t/(s + r_t), which the paper omits

@@ -336,6 +336,7 @@ def test_dynamic_block_derived_values_by_hand():
         "body_radius_at_fins": 3 * INCH,
         "fin_trailing_edge_from_nose": 96 * INCH,
         "cg_from_nose": 60 * INCH,
+        "nose_tip": [0.0, 0.0, 0.0],
     }
     text = {k: "x" for k in geometry}
     block = dynamic_block(geometry, text, {"fin_count_factor": True, "body_interference": True})

@@ -1,9 +1,10 @@
-# Parse-time setup: validate config.yaml and read the manifest. Both raise a clear
+# Parse-time setup: read and validate config.yaml and read the manifest. Both raise a clear
 # TvcaeroError before any job starts; only cheap modules are imported here.
 import sys
 
 try:
     from tvcaero import __version__ as TVCAERO_VERSION, load_settings, read_manifest
+    from tvcaero.configfile import read_config
     from tvcaero.units import use_cache as use_unit_cache
     from tvcaero.steps import release_scheduler_timers
 except ModuleNotFoundError as missing:
@@ -13,7 +14,15 @@ except ModuleNotFoundError as missing:
     )
 
 use_unit_cache("build/cache/units.json")  # no-op runs need not import pint
-SETTINGS = load_settings(config)
+# config.yaml, then the files of --configfile, then --config KEY=VALUE, merged as Snakemake
+# merges them (--replace-workflow-config drops config.yaml), each read as plain data.
+SETTINGS = load_settings(
+    *read_config(
+        None if workflow.config_settings.replace_workflow_config else "config.yaml",
+        workflow.config_settings.configfiles,
+        workflow.config_settings.config,
+    )
+)
 CASES = {case.id: case for case in read_manifest(SETTINGS.manifest)}
 
 

@@ -94,7 +94,8 @@ properties:
       gamma:
         type: number
         exclusiveMinimum: 1
-        description: Ratio of specific heats [-].
+        maximum: 1.67
+        description: Ratio of specific heats [-]; a perfect gas has 1 < gamma <= 5/3 (monatomic).
         default: 1.4
       gas_constant:
         $ref: "#/$defs/quantity"
@@ -108,10 +109,10 @@ properties:
     properties:
       area:
         $ref: "#/$defs/quantity"
-        description: S_ref [area], the paper's combined planform area of two fins.
+        description: S_ref [area], the paper's combined planform area of two fins; between 1e-12 and 1e12 m^2.
       length:
         $ref: "#/$defs/quantity"
-        description: d [length], the reference body diameter.
+        description: d [length], the reference body diameter; between 1e-6 and 1e6 m.
       moment_center:
         type: array
         description: The point C_M is taken about (the CG with a full motor), in the export's coordinates [length].
@@ -125,7 +126,7 @@ properties:
       computed from. Lengths are strings with units.
     additionalProperties: false
     required: [fin_count, root_chord, tip_chord, span, leading_edge_sweep_length,
-               body_radius_at_fins, fin_trailing_edge_from_nose, cg_from_nose]
+               body_radius_at_fins, fin_trailing_edge_from_nose, nose_tip]
     properties:
       fin_count:
         type: integer
@@ -149,12 +150,17 @@ properties:
       fin_trailing_edge_from_nose:
         $ref: "#/$defs/quantity"
         description: x_l, distance from the nose tip to the fins' root trailing edge [length].
-      cg_from_nose:
-        $ref: "#/$defs/quantity"
+      nose_tip:
+        type: array
         description: >-
-          x_CG with a full motor, from the nose tip [length]. It must be the point
-          reference.moment_center names: the static C_M is fitted about it, and the evaluator
-          transfers moments from it.
+          The nose tip in the export's coordinates [length]. x_CG, the distance from the nose
+          tip to the CG with a full motor, is derived from it: (reference.moment_center -
+          nose_tip) . exports.frame.freestream_at_zero_alpha; the moment centre must lie on that
+          axis, aft of the nose tip. (geometry.cg_from_nose of older configs is refused with the
+          nose_tip that gives the same x_CG.)
+        items: {$ref: "#/$defs/quantity"}
+        minItems: 3
+        maxItems: 3
   damping:
     type: object
     description: Choices the corrected damping formulas leave open (shared/reference/dynamic-formulas.md).
@@ -215,7 +221,7 @@ properties:
         description: stop the run on an unconverged case, or keep it, flagged in fits/cases.csv and drawn with a distinct marker.
   tables:
     type: object
-    description: The regular Mach x alpha grid of the lookup tables in fits/tables/ (negative alpha by symmetry).
+    description: The regular Mach x alpha grid of the lookup tables in fits/tables/ (negative alpha by symmetry); at most 10^6 cells.
     additionalProperties: false
     default: {}
     properties:

@@ -2,24 +2,44 @@
 
 The schema (``workflow/schemas/config.schema.yaml``) rejects unknown keys and wrong types;
 this module reads every dimensional value with pint (:mod:`tvcaero.units`) and checks what a
-schema cannot: that the frame vectors are orthogonal unit vectors. Everything downstream gets
-plain SI floats, so the Snakemake rules can pass them through ``params:``.
+schema cannot: that the frame vectors are orthogonal unit vectors, that the moment centre lies
+on the body axis aft of the nose, sizes a vehicle can have. Everything downstream gets plain SI
+floats, rounded to 12 significant digits (:func:`_canonical`), so the Snakemake rules can pass
+them through ``params:`` and equal quantities in other units (``72 in^2``, ``0.5 ft^2``) give
+equal params: nothing reruns. The texts written to the products are derived from those values.
 """
 
 from __future__ import annotations
 
 import copy
+from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass
 from typing import Any
 
 import numpy as np
 
+from .configfile import Locator
 from .errors import ConfigError
 from .files import SCHEMA_DIR
-from .units import to_si
+from .units import SI_UNITS, to_si
 
 CONFIG_SCHEMA = SCHEMA_DIR / "config.schema.yaml"
 _UNIT_TOLERANCE = 1e-6
+#: Significant digits SI values are rounded to: pint's conversions differ in the last bits
+#: (5 ft -> 1.5239999999999998 m, 60 in -> 1.524 m); 12 digits are far finer than any
+#: measured size (1 nm in 1 km) and coarser than those bits.
+_DIGITS = 12
+#: Smallest and largest sizes [SI] a vehicle's reference and geometry values may have: 1 µm to
+#: 1000 km and their squares. Outside, the value is a unit or exponent typo; and inside, a
+#: coefficient F/(q S_ref), M/(q S_ref d) of any load and pressure a continuum flow has (below
+#: 1e20 N or N·m, above 1e-6 Pa) stays far from float overflow (1.8e308) and underflow.
+_SIZE_BOUNDS = {"length": (1e-6, 1e6), "area": (1e-12, 1e12)}
+#: The moment centre may be off the body axis by this fraction of reference.length.
+_AXIS_TOLERANCE = 1e-3
+#: Most cells a lookup table may have (Mach × α points): the grid is computed in memory.
+MAX_TABLE_CELLS = 10**6
+
+Where = Callable[[str], str]
 
 
 @dataclass(frozen=True)
@@ -90,9 +110,9 @@ class Settings:
         }
 
 
-def validate_config(config: dict[str, Any]) -> None:
+def validate_config(config: dict[str, Any], at: Where = str) -> None:
     """Check `config` against the schema (filling its defaults), raising :class:`ConfigError`
-    that lists every problem with its key path."""
+    that lists every problem with its key path (prefixed by `at` with its file and line)."""
     import jsonschema
     import yaml
 
@@ -100,12 +120,15 @@ def validate_config(config: dict[str, Any]) -> None:
     validator = _filling_defaults(jsonschema.Draft202012Validator)(schema)
     problems = sorted(validator.iter_errors(config), key=lambda e: list(map(str, e.path)))
     if problems:
-        lines = [
-            f"  - {'.'.join(map(str, e.path)) or '(top level)'}: {e.message}" for e in problems
-        ]
+        lines = [f"  - {at(_dotted(e.path)) or '(top level)'}: {e.message}" for e in problems]
         raise ConfigError(
-            "config.yaml does not match workflow/schemas/config.schema.yaml:\n" + "\n".join(lines)
+            "the config does not match workflow/schemas/config.schema.yaml:\n" + "\n".join(lines)
         )
+
+
+def _dotted(path: Sequence[str | int]) -> str:
+    """A jsonschema error path as a key path: ``reference.moment_center[1]``."""
+    return "".join(f"[{p}]" if isinstance(p, int) else f".{p}" for p in path).lstrip(".")
 
 
 def _filling_defaults(validator_class):
@@ -125,65 +148,184 @@ def _filling_defaults(validator_class):
     return jsonschema.validators.extend(validator_class, {"properties": properties})
 
 
-def load_settings(config: dict[str, Any]) -> Settings:
-    """Validate `config` (the parsed ``config.yaml``) and convert it to :class:`Settings`."""
-    validate_config(config)
+def load_settings(config: dict[str, Any], locator: Locator | None = None) -> Settings:
+    """Validate `config` (the merged config files, :func:`tvcaero.configfile.read_config`) and
+    convert it to :class:`Settings`; `locator` gives the file and line of each key for the
+    messages."""
+    at = (locator or Locator()).at
+    _refuse_cg_from_nose(config, at)
+    validate_config(config, at)
     exports, freestream, reference = config["exports"], config["freestream"], config["reference"]
-    frame = _frame(exports["frame"])
-    center = reference["moment_center"]
+    frame = _frame(exports["frame"], at)
+    length = _size(reference["length"], "length", at("reference.length"))
+    center = _point(reference["moment_center"], at("reference.moment_center"))
+    geometry = _geometry(config["geometry"], config["damping"], at)
+    geometry["cg_from_nose"] = _cg_from_nose(geometry["nose_tip"], center, frame, length, at)
+    area = _size(reference["area"], "area", at("reference.area"))
     return Settings(
         manifest=exports["manifest"],
         half_domain=exports["half_domain"],
         frame=frame,
         freestream=Freestream(
-            pressure=_positive(freestream["pressure"], "pressure", "freestream.pressure"),
+            pressure=_positive(freestream["pressure"], "pressure", at("freestream.pressure")),
             temperature=_positive(
-                freestream["temperature"], "temperature", "freestream.temperature"
+                freestream["temperature"], "temperature", at("freestream.temperature")
             ),
             gamma=float(freestream["gamma"]),
             gas_constant=_positive(
-                freestream["gas_constant"], "specific_gas_constant", "freestream.gas_constant"
+                freestream["gas_constant"], "specific_gas_constant", at("freestream.gas_constant")
             ),
         ),
-        reference=Reference(
-            area=_positive(reference["area"], "area", "reference.area"),
-            length=_positive(reference["length"], "length", "reference.length"),
-            moment_center=tuple(  # type: ignore[arg-type]
-                to_si(c, "length", f"reference.moment_center[{i}]") for i, c in enumerate(center)
-            ),
-        ),
+        reference=Reference(area=area, length=length, moment_center=center),
         reference_text={
-            "area": reference["area"],
-            "length": reference["length"],
-            "moment_center": list(center),
+            "area": _text(area, "m^2"),
+            "length": _text(length, "m"),
+            "moment_center": [_text(c, "m") for c in center],
         },
-        geometry=_geometry(config["geometry"], config["damping"]),
-        geometry_text=dict(config["geometry"]),
+        geometry=geometry,
+        geometry_text={
+            key: [_text(c, "m") for c in value] if key == "nose_tip" else _text(value, "m")
+            for key, value in geometry.items()
+            if key != "fin_count"
+        },
         damping=dict(config["damping"]),
-        report_definitions=_report_definitions(config["report_definitions"]),
-        fluent_reference=_fluent_reference(config),
+        report_definitions=_report_definitions(config["report_definitions"], at),
+        fluent_reference=_fluent_reference(config, at),
         convergence=dict(config["convergence"]),
-        tables=_tables(config["tables"]),
+        tables=_tables(config["tables"], at),
     )
 
 
-def _tables(tables: dict[str, dict[str, float]]) -> dict[str, dict[str, float]]:
-    """The lookup-table grid, checked: whole numbers of steps, Mach below 1."""
+def _canonical(value: float) -> float:
+    """`value` rounded to :data:`_DIGITS` significant digits, without a negative zero."""
+    return float(f"{value:.{_DIGITS}g}") + 0.0
+
+
+def _si(text: object, kind: str, where: str) -> float:
+    """`text` in SI, canonical (:func:`_canonical`)."""
+    return _canonical(to_si(text, kind, where))
+
+
+def _text(value: float, unit: str) -> str:
+    """The one spelling of an SI value in the products (``0.04645152 m^2``)."""
+    return f"{value:.{_DIGITS}g} {unit}"
+
+
+def _size(text: object, kind: str, where: str, may_be_zero: bool = False) -> float:
+    """A length or area in SI: positive (or zero if it `may_be_zero`), within
+    :data:`_SIZE_BOUNDS`."""
+    value = _si(text, kind, where)
+    if value < 0 or (value == 0 and not may_be_zero):
+        raise ConfigError(f"{where}: {text!r} must be positive")
+    low, high = _SIZE_BOUNDS[kind]
+    if value != 0 and not low <= value <= high:
+        raise ConfigError(
+            f"{where}: {text!r} is {_text(value, SI_UNITS[kind])}, outside the "
+            f"{_text(low, SI_UNITS[kind])} to {_text(high, SI_UNITS[kind])} a vehicle's "
+            "sizes have (a unit or exponent typo?)"
+        )
+    return value
+
+
+def _point(texts: list[str], where: str) -> tuple[float, float, float]:
+    """A point of the export's coordinates in m, each coordinate within ±1000 km."""
+    point = tuple(_si(c, "length", f"{where}[{i}]") for i, c in enumerate(texts))
+    high = _SIZE_BOUNDS["length"][1]
+    if any(abs(c) > high for c in point):
+        raise ConfigError(f"{where}: {list(texts)} lies more than {high:g} m from the origin")
+    return point  # type: ignore[return-value]
+
+
+def _cg_from_nose(
+    nose_tip: list[float], center: tuple[float, ...], frame: Frame, length: float, at: Where
+) -> float:
+    """x_CG: the distance from the nose tip aft to the moment centre along the body axis, the
+    freestream direction at α = 0 (the nose points against it). The centre must lie on that
+    axis (within :data:`_AXIS_TOLERANCE` · d), aft of the nose."""
+    axis = np.asarray(frame.freestream)
+    offset = np.subtract(center, nose_tip)
+    x_cg = _canonical(float(offset @ axis))
+    off_axis = float(np.linalg.norm(offset - x_cg * axis))
+    tolerance = _AXIS_TOLERANCE * length
+    point = f"the moment centre {[_text(c, 'm') for c in center]}"
+    if off_axis > tolerance:
+        raise ConfigError(
+            f"{at('reference.moment_center')}: {point} is {off_axis:.4g} m off the body axis "
+            "(the line through geometry.nose_tip along exports.frame.freestream_at_zero_alpha; "
+            f"at most {tolerance:.3g} m, {_AXIS_TOLERANCE:g} of reference.length): the damping "
+            "terms take the CG on the axis; correct the moment centre or the nose tip"
+        )
+    if x_cg <= 0:
+        raise ConfigError(
+            f"{at('reference.moment_center')}: {point} is {-x_cg + 0.0:.4g} m ahead of "
+            "geometry.nose_tip (along exports.frame.freestream_at_zero_alpha, which runs from "
+            "the nose aft): the CG lies aft of the nose tip; correct one of them"
+        )
+    return x_cg
+
+
+def _refuse_cg_from_nose(config: dict[str, Any], at: Where) -> None:
+    """geometry.cg_from_nose (before nose_tip) could contradict reference.moment_center: refuse
+    it and say which nose_tip gives the same x_CG."""
+    geometry = config.get("geometry")
+    if not isinstance(geometry, dict) or "cg_from_nose" not in geometry:
+        return
+    message = (
+        f"{at('geometry.cg_from_nose')}: geometry.cg_from_nose is replaced by geometry.nose_tip, "
+        "the nose tip in the export's coordinates (x_CG is derived from it and "
+        "reference.moment_center, so the two cannot contradict each other): write "
+    )
+    try:
+        center = np.array(
+            [
+                _si(c, "length", "reference.moment_center")
+                for c in config["reference"]["moment_center"]
+            ]
+        )
+        axis = np.asarray(config["exports"]["frame"]["freestream_at_zero_alpha"], dtype=float)
+        cg = _si(geometry["cg_from_nose"], "length", "geometry.cg_from_nose")
+        nose = center - cg * axis / np.linalg.norm(axis)
+    except (ConfigError, KeyError, TypeError, ValueError):  # the rest is not valid yet either
+        raise ConfigError(
+            message + "nose_tip = reference.moment_center - cg_from_nose * "
+            "exports.frame.freestream_at_zero_alpha, and remove cg_from_nose"
+        ) from None
+    tip = ", ".join(_text(_canonical(c), "m") for c in nose)
+    raise ConfigError(
+        message + f"nose_tip: [{tip}] instead of cg_from_nose: {geometry['cg_from_nose']}"
+    )
+
+
+def _tables(tables: dict[str, dict[str, float]], at: Where) -> dict[str, dict[str, float]]:
+    """The lookup-table grid, checked: whole numbers of steps, Mach below 1, at most
+    :data:`MAX_TABLE_CELLS` cells."""
+    counts = {}
     for name, axis in tables.items():
         try:
-            grid_axis(axis["min"], axis["max"], axis["step"], name)
+            counts[name] = grid_points(axis["min"], axis["max"], axis["step"], at(f"tables.{name}"))
         except ValueError as e:
             raise ConfigError(str(e)) from e
     if tables["mach"]["max"] >= 1 or tables["mach"]["min"] < 0:
-        raise ConfigError("tables.mach: the grid must lie in [0, 1): the model is subsonic")
+        raise ConfigError(
+            f"{at('tables.mach')}: the grid must lie in [0, 1): the model is subsonic"
+        )
+    cells = counts["mach"] * counts["alpha_deg"]
+    if cells > MAX_TABLE_CELLS:
+        raise ConfigError(
+            f"{at('tables')}: the lookup grid has {counts['mach']:,} Mach x "
+            f"{counts['alpha_deg']:,} alpha = {cells:,} cells, more than {MAX_TABLE_CELLS:,}: "
+            "use larger steps or smaller ranges"
+        )
     return {name: dict(axis) for name, axis in tables.items()}
 
 
-def _report_definitions(definitions: dict[str, dict[str, Any]]) -> dict[str, dict[str, Any]]:
+def _report_definitions(
+    definitions: dict[str, dict[str, Any]], at: Where
+) -> dict[str, dict[str, Any]]:
     """Each definition with its vectors as unit vectors and its centre in m."""
     converted = {}
     for name, definition in sorted(definitions.items()):
-        where = f"report_definitions.{name}"
+        where = at(f"report_definitions.{name}")
         kind = definition["kind"]
         is_force = kind.startswith("force")
         wanted, unwanted = (
@@ -209,15 +351,12 @@ def _report_definitions(definitions: dict[str, dict[str, Any]]) -> dict[str, dic
             )
         else:
             entry["axis"] = _unit(definition["axis"], f"{where}.axis")
-            entry["center"] = [
-                to_si(c, "length", f"{where}.center[{i}]")
-                for i, c in enumerate(definition["center"])
-            ]
+            entry["center"] = list(_point(definition["center"], f"{where}.center"))
         converted[name] = entry
     return converted
 
 
-def _fluent_reference(config: dict[str, Any]) -> dict[str, float] | None:
+def _fluent_reference(config: dict[str, Any], at: Where) -> dict[str, float] | None:
     values = config.get("fluent_reference_values")
     coefficients = [
         n for n, d in config["report_definitions"].items() if d["kind"].endswith("_coefficient")
@@ -225,15 +364,13 @@ def _fluent_reference(config: dict[str, Any]) -> dict[str, float] | None:
     if values is None:
         if coefficients:
             raise ConfigError(
-                f"report_definitions {coefficients} are coefficients: give "
+                f"{at('report_definitions')}: {coefficients} are coefficients: give "
                 "fluent_reference_values (area, length, density, velocity), the values Fluent "
                 "normalised them with"
             )
         return None
-    kinds = {"area": "area", "length": "length", "density": "density", "velocity": "velocity"}
-    return {
-        k: _positive(values[k], kind, f"fluent_reference_values.{k}") for k, kind in kinds.items()
-    }
+    sizes = {"area": _size, "length": _size, "density": _positive, "velocity": _positive}
+    return {k: read(values[k], k, at(f"fluent_reference_values.{k}")) for k, read in sizes.items()}
 
 
 def _unit(vector: list[float], where: str) -> list[float]:
@@ -256,58 +393,62 @@ _GEOMETRY_LENGTHS = {
     "leading_edge_sweep_length": True,
     "body_radius_at_fins": False,
     "fin_trailing_edge_from_nose": False,
-    "cg_from_nose": False,
 }
 
 
-def _geometry(geometry: dict[str, Any], damping: dict[str, bool]) -> dict[str, Any]:
-    """The geometry section in SI [m], checked for lengths a fin set can have."""
+def _geometry(geometry: dict[str, Any], damping: dict[str, bool], at: Where) -> dict[str, Any]:
+    """The geometry section in SI [m], checked for lengths a fin set can have; ``nose_tip`` is
+    a point of the export's coordinates (``cg_from_nose`` is derived from it by the caller)."""
     values: dict[str, Any] = {"fin_count": geometry["fin_count"]}
     for key, may_be_zero in _GEOMETRY_LENGTHS.items():
-        where = f"geometry.{key}"
-        values[key] = to_si(geometry[key], "length", where)
-        if values[key] < 0 or (values[key] == 0 and not may_be_zero):
-            raise ConfigError(f"{where}: {geometry[key]!r} must be positive")
+        values[key] = _size(geometry[key], "length", at(f"geometry.{key}"), may_be_zero)
+    values["nose_tip"] = list(_point(geometry["nose_tip"], at("geometry.nose_tip")))
     if values["fin_trailing_edge_from_nose"] < values["root_chord"]:
         raise ConfigError(
-            "geometry.fin_trailing_edge_from_nose must be at least the root chord: the fin's "
-            "root leading edge would be ahead of the nose tip"
+            f"{at('geometry.fin_trailing_edge_from_nose')} must be at least the root chord: "
+            "the fin's root leading edge would be ahead of the nose tip"
         )
     if damping["fin_count_factor"] and values["fin_count"] < 3:
         raise ConfigError(
-            f"geometry.fin_count = {values['fin_count']}: the N/2 rule of damping.fin_count_factor "
-            "holds for 3 or more equally spaced fins; set damping.fin_count_factor: false and "
-            "check the slope for your layout"
+            f"{at('geometry.fin_count')} = {values['fin_count']}: the N/2 rule of "
+            "damping.fin_count_factor holds for 3 or more equally spaced fins; set "
+            "damping.fin_count_factor: false and check the slope for your layout"
         )
     return values
 
 
 def _positive(text: object, kind: str, where: str) -> float:
-    value = to_si(text, kind, where)
+    value = _si(text, kind, where)
     if not value > 0:
         raise ConfigError(f"{where}: {text!r} must be positive")
     return value
 
 
-def _frame(frame: dict[str, list[float]]) -> Frame:
-    freestream = np.asarray(
-        _unit(frame["freestream_at_zero_alpha"], "exports.frame.freestream_at_zero_alpha")
+def _frame(frame: dict[str, list[float]], at: Where) -> Frame:
+    names = ("freestream_at_zero_alpha", "lift_at_zero_alpha")
+    freestream, lift = (
+        np.asarray(_unit(frame[name], at(f"exports.frame.{name}"))) for name in names
     )
-    lift = np.asarray(_unit(frame["lift_at_zero_alpha"], "exports.frame.lift_at_zero_alpha"))
     if abs(freestream @ lift) > _UNIT_TOLERANCE:
         raise ConfigError(
-            "exports.frame: freestream_at_zero_alpha and lift_at_zero_alpha must be orthogonal "
-            f"(their dot product is {freestream @ lift:.6g})"
+            f"{at('exports.frame')}: freestream_at_zero_alpha and lift_at_zero_alpha must be "
+            f"orthogonal (their dot product is {freestream @ lift:.6g})"
         )
     return Frame(tuple(freestream.tolist()), tuple(lift.tolist()))  # type: ignore[arg-type]
 
 
-def grid_axis(minimum: float, maximum: float, step: float, name: str) -> np.ndarray:
-    """minimum, minimum + step, …, maximum; `maximum − minimum` must be a whole number of steps."""
-    count = (maximum - minimum) / step
-    if step <= 0 or count < 0 or abs(count - round(count)) > 1e-9:
+def grid_points(minimum: float, maximum: float, step: float, where: str) -> int:
+    """How many points minimum, minimum + step, …, maximum has; `maximum − minimum` must be a
+    whole number of steps (`where` names the axis in the message)."""
+    count = (maximum - minimum) / step if step > 0 else -1
+    if count < 0 or abs(count - round(count)) > 1e-9:
         raise ValueError(
-            f"tables.{name}: ({minimum:g} to {maximum:g}) is not a whole number of steps "
-            f"of {step:g}"
+            f"{where}: ({minimum:g} to {maximum:g}) is not a whole number of steps of {step:g}"
         )
-    return np.round(minimum + step * np.arange(round(count) + 1), 12)
+    return round(count) + 1
+
+
+def grid_axis(minimum: float, maximum: float, step: float, name: str) -> np.ndarray:
+    """minimum, minimum + step, …, maximum (:func:`grid_points` of them)."""
+    count = grid_points(minimum, maximum, step, f"tables.{name}")
+    return np.round(minimum + step * np.arange(count), 12)

@@ -8,6 +8,7 @@ floats. Fluent prints its own unit labels (``Forces (n)``, ``Moments (n-m)``, ``
 from __future__ import annotations
 
 import json
+import math
 import re
 from functools import cache
 from importlib import metadata
@@ -111,12 +112,15 @@ def _convert(text: str, kind: str, target: str, where: str) -> float:
             f"{where}: {text!r} has no unit; write it with one, like '{_example(kind)}'"
         )
     try:
-        return float(quantity.to(target).magnitude)
+        value = float(quantity.to(target).magnitude)
     except pint.errors.DimensionalityError as e:
         raise ConfigError(
             f"{where}: {text!r} is not {_article(kind)} {kind.replace('_', ' ')} "
             f"(expected units convertible to {target}, like '{_example(kind)}')"
         ) from e
+    if not math.isfinite(value):  # "inf m", "1e400 ft": no coefficient can be computed with it
+        raise ConfigError(f"{where}: {text!r} is not a finite {kind.replace('_', ' ')}")
+    return value
 
 
 def _article(kind: str) -> str:

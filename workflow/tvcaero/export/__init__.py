@@ -176,10 +176,17 @@ def dynamic_block(
     lengths = {
         key: {"value": geometry[key], "unit": "m", "as_configured": geometry_text[key]}
         for key in geometry
-        if key != "fin_count"
+        if key not in ("fin_count", "nose_tip")
+    }
+    nose_tip = {
+        "value": list(geometry["nose_tip"]),
+        "unit": "m",
+        "as_configured": geometry_text["nose_tip"],
+        "frame": "the CFD export's coordinates; cg_from_nose is derived from it and "
+        "reference.moment_center along the freestream direction at alpha = 0",
     }
     return {
-        "geometry": {"fin_count": geometry["fin_count"], **lengths},
+        "geometry": {"fin_count": geometry["fin_count"], "nose_tip": nose_tip, **lengths},
         "options": dict(options),
         "derived": derived,
         "formulas": DAMPING_FORMULAS,

@@ -288,9 +288,9 @@ def test_equal_quantities_give_identical_settings():
 @pytest.mark.parametrize(
     ("key", "value", "message"),
     [
-        ("reference.area", "1e-300 m^2", "outside the 1e-12 m^2 to 1000000000000 m^2"),
+        ("reference.area", "1e-300 m^2", "outside the 1e-12 m^2 to 1e+12 m^2"),
         ("reference.length", "1e30 m", "outside the 1e-06 m to 1000000 m"),
-        ("reference.length", "inf m", "'inf m' is not a finite length"),
+        ("reference.length", "1e999 in", "'1e999 in' is not a finite length"),
         ("reference.area", "1e400 ft^2", "'1e400 ft^2' is not a finite area"),
     ],
 )

@@ -130,8 +130,8 @@ def test_changed_manifest_row_reruns_only_that_case(run_copy):
 
 
 def test_same_value_in_other_units_reruns_nothing(run_copy):
-    """72 in² is 0.5 ft²: the reduction's params are in SI, so no case is reduced again (only
-    the coefficients file, which records the value as configured, is rewritten)."""
+    """72 in² is 0.5 ft²: the reduction's params are in SI, so no case is reduced again (and
+    nothing else runs: tests/test_config.py)."""
     directory = run_copy
     config = directory / "config.yaml"
     config.write_text(config.read_text().replace("area: 0.5 ft^2", "area: 72 in^2"))

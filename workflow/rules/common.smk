@@ -15,14 +15,16 @@ except ModuleNotFoundError as missing:
 
 use_unit_cache("build/cache/units.json")  # no-op runs need not import pint
 # config.yaml, then the files of --configfile, then --config KEY=VALUE, merged as Snakemake
-# merges them (--replace-workflow-config drops config.yaml), each read as plain data.
-SETTINGS = load_settings(
-    *read_config(
-        None if workflow.config_settings.replace_workflow_config else "config.yaml",
-        workflow.config_settings.configfiles,
-        workflow.config_settings.config,
-    )
+# merges them (--replace-workflow-config drops config.yaml), each read as plain data; Snakemake's
+# `config` (which the report's captions read) becomes that data.
+merged_config, config_locator = read_config(
+    None if workflow.config_settings.replace_workflow_config else "config.yaml",
+    workflow.config_settings.configfiles,
+    workflow.config_settings.config,
 )
+SETTINGS = load_settings(merged_config, config_locator)
+config.clear()
+config.update(merged_config)
 CASES = {case.id: case for case in read_manifest(SETTINGS.manifest)}
 
 

@@ -153,15 +153,12 @@ def test_use_yte_is_refused(tmp_path):
 
 @pytest.mark.parametrize(
     ("value", "expected"),
-    [("1e308", 1e308), ("1.5e0", 1.5), ("017", 17), ("0x1F", "0x1F"), ("yes", "yes")],
+    [("1e308", 1e308), ("1.5e0", 1.5), ("017", 17), ("0x1F", 31), ("0o17", 15), ("yes", "yes")],
 )
 def test_scalars_resolve_by_yaml_1_2(tmp_path, value, expected):
-    """YAML 1.2 core schema: 1e308 is a float (YAML 1.1: a string), 017 is decimal (1.1:
-    octal 15), yes is a string (1.1: true); 0x1F is not a core-schema int (lowercase x only
-    ... and hex digits either case): the core regex is 0x[0-9a-fA-F]+, so 0x1F is 31."""
+    """YAML 1.2 core schema: 1e308 is a float (YAML 1.1: a string), 017 is decimal (1.1: octal
+    15), octal is written 0o17, yes is a string (1.1: true)."""
     config, _ = _read(tmp_path, f"value: {value}\n")
-    if value == "0x1F":
-        expected = 31
     assert config["value"] == expected
     assert type(config["value"]) is type(expected)
 

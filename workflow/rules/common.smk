@@ -14,7 +14,15 @@ except ModuleNotFoundError as missing:
 
 use_unit_cache("build/cache/units.json")  # no-op runs need not import pint
 SETTINGS = load_settings(config)
-CASES = {case.id: case for case in read_manifest(SETTINGS.manifest)}
+CASES = {
+    case.id: case
+    for case in read_manifest(
+        SETTINGS.manifest,
+        default_pressure=SETTINGS.freestream.pressure,
+        default_temperature=SETTINGS.freestream.temperature,
+        allow_outside=SETTINGS.allow_outside,
+    )
+}
 
 
 

@@ -59,6 +59,27 @@ properties:
       manifest:
         type: string
         description: Path of cases.csv (columns file, alpha_deg, mach, optional pressure_pa, temperature_k), relative to the working directory.
+      allow_outside:
+        type: boolean
+        default: false
+        description: >-
+          Accept manifest entries outside the manifest's folder (../, absolute paths, symbolic
+          links out of it). Off by default, so that a manifest reads only the exports beside it.
+      report_files:
+        type: object
+        description: How the Fluent report files of a case are recognised.
+        additionalProperties: false
+        default: {}
+        properties:
+          pattern:
+            type: string
+            minLength: 1
+            default: "*.out"
+            description: >-
+              Shell pattern (fnmatch, case-sensitive) of a report file's name. Only files that
+              match are read as report files; a report file that does not match (a
+              lift-rfile.out.bak) stops the run, and every other file is read as a Forces
+              report or transcript.
       half_domain:
         type: boolean
         description: >-

@@ -60,6 +60,8 @@ class Settings:
     """Everything the pipeline reads from ``config.yaml``, in SI units."""
 
     manifest: str
+    allow_outside: bool
+    report_files_pattern: str
     half_domain: bool
     frame: Frame
     freestream: Freestream
@@ -87,6 +89,7 @@ class Settings:
             "definitions": self.report_definitions,
             "fluent_reference": self.fluent_reference,
             "convergence": self.convergence,
+            "pattern": self.report_files_pattern,
         }
 
 
@@ -133,6 +136,8 @@ def load_settings(config: dict[str, Any]) -> Settings:
     center = reference["moment_center"]
     return Settings(
         manifest=exports["manifest"],
+        allow_outside=exports["allow_outside"],
+        report_files_pattern=exports["report_files"]["pattern"],
         half_domain=exports["half_domain"],
         frame=frame,
         freestream=Freestream(

@@ -41,8 +41,9 @@ def _umask() -> int:
 
 
 def sha256(path: str | Path) -> str:
-    """Hex SHA-256 of the file at `path`."""
-    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+    """Hex SHA-256 of the file at `path`, read in chunks (memory stays small for any size)."""
+    with Path(path).open("rb") as stream:
+        return hashlib.file_digest(stream, "sha256").hexdigest()
 
 
 def dumps_json(document: Any, *, compact: bool = False) -> str:

@@ -3,6 +3,8 @@
 Columns: ``file`` (relative to the manifest's folder: one export, or a folder whose every file
 belongs to the case), ``alpha_deg``, ``mach``, and optionally
 ``pressure_pa`` and ``temperature_k``, which override the config's freestream for that row.
+Every export must be a regular file inside the manifest's folder (unless ``allow_outside``), so
+that a device or FIFO is never read and provenance names files relative to the manifest.
 Read with the standard library so that Snakemake's parse step stays cheap.
 """
 
@@ -10,6 +12,9 @@ from __future__ import annotations
 
 import csv
 import math
+import os
+import re
+import stat
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -17,13 +22,27 @@ from .errors import ManifestError
 
 REQUIRED_COLUMNS = ("file", "alpha_deg", "mach")
 OPTIONAL_COLUMNS = ("pressure_pa", "temperature_k")
+#: The unit of each numeric column, fixed by its name.
+UNITS = {
+    "alpha_deg": "degrees",
+    "mach": "none, a Mach number",
+    "pressure_pa": "pascals",
+    "temperature_k": "kelvins",
+}
+#: A number followed by something else, e.g. ``4 deg`` or ``288.15K``: a unit written in.
+_NUMBER_AND_UNIT = re.compile(r"[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?\s*[^\d\s.,+-]")
+_SEPARATORS = {";": "semicolons", "\t": "tabs"}
+_OUTSIDE_HINT = (
+    "move the export under the manifest's folder, or set exports.allow_outside: true in config.yaml"
+)
 
 
 @dataclass(frozen=True)
 class Case:
-    """One manifest row. `file` is as written in the manifest; `path` is resolved from the
-    manifest's folder. `pressure` [Pa] and `temperature` [K] are None where the row leaves them
-    to the config."""
+    """One manifest row. `file` is its path relative to the manifest's folder, normalised
+    (``./a.frp`` is ``a.frp``); `path` is the export as written, from the manifest's folder;
+    `exports` is that file, or the files of the case's folder (hidden files left out), sorted.
+    `pressure` [Pa] and `temperature` [K] are None where the row leaves them to the config."""
 
     id: str
     file: str
@@ -33,15 +52,7 @@ class Case:
     pressure: float | None
     temperature: float | None
     line: int
-
-    @property
-    def exports(self) -> list[Path]:
-        """The export file, or the files of the case's folder (hidden files left out), sorted."""
-        if self.path.is_dir():
-            return sorted(
-                p for p in self.path.iterdir() if p.is_file() and not p.name.startswith(".")
-            )
-        return [self.path]
+    exports: tuple[Path, ...]
 
 
 def case_id(file: str) -> str:
@@ -49,53 +60,85 @@ def case_id(file: str) -> str:
     return file.strip("/").replace("/", "__")
 
 
-def read_manifest(path: str | Path) -> list[Case]:
-    """Every case of the manifest at `path`, in file order; raises :class:`ManifestError`."""
+def read_manifest(
+    path: str | Path,
+    *,
+    default_pressure: float | None = None,
+    default_temperature: float | None = None,
+    allow_outside: bool = False,
+) -> list[Case]:
+    """Every case of the manifest at `path`, in file order; raises :class:`ManifestError`.
+
+    `default_pressure` [Pa] and `default_temperature` [K] are the config's freestream, which a
+    blank field stands for: two rows are the same state when their values, with these filled
+    in, are equal. `allow_outside` accepts exports outside the manifest's folder.
+    """
     path = Path(path)
     if not path.is_file():
+        what = "is not a regular file" if path.exists() else "does not exist"
         raise ManifestError(
-            "the manifest does not exist; create it (columns file, alpha_deg, mach) or set "
+            f"the manifest {what}; create it (columns file, alpha_deg, mach) or set "
             "exports.manifest in config.yaml",
             path,
         )
-    with path.open(newline="", encoding="utf-8-sig") as handle:
-        reader = csv.DictReader(handle)
-        _check_columns(reader.fieldnames, path)
-        cases = [_case(row, path, reader.line_num) for row in reader]
+    try:
+        with path.open(newline="", encoding="utf-8-sig") as handle:
+            reader = csv.reader(handle)
+            columns = _columns(next(reader, None), path)
+            cases = [
+                _case(fields, columns, path, reader.line_num, allow_outside)
+                for fields in reader
+                if fields
+            ]
+    except UnicodeDecodeError as e:
+        raise ManifestError(f"not UTF-8 text ({e.reason}); save it as UTF-8 CSV", path) from e
+    except csv.Error as e:
+        raise ManifestError(f"not a CSV file ({e}); save it as CSV", path, reader.line_num) from e
     if not cases:
         raise ManifestError("the manifest lists no cases", path)
-    _check_unique(cases, path)
+    _check_unique(cases, path, (default_pressure, default_temperature))
     return cases
 
 
-def _check_columns(fieldnames: list[str] | None, path: Path) -> None:
-    columns = [name.strip() for name in fieldnames or []]
+def _columns(header: list[str] | None, path: Path) -> list[str]:
+    columns = [name.strip() for name in header or []]
+    for separator, name in _SEPARATORS.items():
+        if any(separator in column for column in columns):
+            raise ManifestError(
+                f"the header is separated by {name}; use commas: file,alpha_deg,mach", path, 1
+            )
     missing = [c for c in REQUIRED_COLUMNS if c not in columns]
     unknown = [c for c in columns if c not in REQUIRED_COLUMNS + OPTIONAL_COLUMNS]
-    if missing or unknown:
+    repeated = sorted({c for c in columns if columns.count(c) > 1})
+    if missing or unknown or repeated:
         raise ManifestError(
-            f"header has missing columns {missing} and unknown columns {unknown}; the columns are "
-            f"{', '.join(REQUIRED_COLUMNS)} and optionally {', '.join(OPTIONAL_COLUMNS)}",
+            f"header has missing columns {missing}, unknown columns {unknown} and repeated "
+            f"columns {repeated}; the columns are {', '.join(REQUIRED_COLUMNS)} and optionally "
+            f"{', '.join(OPTIONAL_COLUMNS)}, each once",
             path,
             1,
         )
+    return columns
 
 
-def _case(row: dict[str, str | None], path: Path, line: int) -> Case:
-    row = {(k or "").strip(): (v or "").strip() for k, v in row.items()}
-    file = row["file"]
-    if not file:
-        raise ManifestError("the 'file' column is empty", path, line)
-    mach = _number(row, "mach", path, line)
-    if not 0 < mach < 1:
-        raise ManifestError(f"mach = {mach} is outside (0, 1): the model is subsonic", path, line)
-    export = path.parent / file
-    if not export.exists():
+def _case(fields: list[str], columns: list[str], path: Path, line: int, outside: bool) -> Case:
+    if len(fields) > len(columns):
         raise ManifestError(
-            f"file {file!r} does not exist (looked for {export}); fix the path or add the export",
+            f"the row has {len(fields)} fields but the header only {len(columns)} "
+            f"({','.join(columns)}); remove the extra fields, or quote a field that holds a "
+            "comma",
             path,
             line,
         )
+    # a short row leaves its last columns blank (an optional column added for a few rows)
+    row = {column: field.strip() for column, field in zip(columns, fields, strict=False)}
+    file = row["file"]
+    if not file:
+        raise ManifestError("the 'file' column is empty", path, line)
+    alpha_deg = _number(row, "alpha_deg", path, line)
+    mach = _number(row, "mach", path, line)
+    if not 0 < mach < 1:
+        raise ManifestError(f"mach = {mach} is outside (0, 1): the model is subsonic", path, line)
     optional = {
         name: (_number(row, name, path, line) if row.get(name) else None)
         for name in OPTIONAL_COLUMNS
@@ -103,46 +146,174 @@ def _case(row: dict[str, str | None], path: Path, line: int) -> Case:
     for name, value in optional.items():
         if value is not None and value <= 0:
             raise ManifestError(f"{name} = {value} must be positive", path, line)
+    folder = path.parent
+    export = folder / file
+    _check_export(export, file, folder, outside, path, line)
+    relative = Path(os.path.relpath(export, folder)).as_posix()
     return Case(
-        id=case_id(file),
-        file=file,
+        id=case_id(relative),
+        file=relative,
         path=export,
-        alpha_deg=_number(row, "alpha_deg", path, line),
+        alpha_deg=alpha_deg,
         mach=mach,
         pressure=optional["pressure_pa"],
         temperature=optional["temperature_k"],
         line=line,
+        exports=_exports(export, file, folder, outside, path, line),
     )
 
 
 def _number(row: dict[str, str], column: str, path: Path, line: int) -> float:
     text = row.get(column, "")
+    if not text:
+        raise ManifestError(f"{column} is empty; every row needs a number there", path, line)
     try:
         value = float(text)
     except ValueError:
+        if _NUMBER_AND_UNIT.match(text):
+            raise ManifestError(
+                f"{column} = {text!r} is not a number: the column's unit is fixed by its name "
+                f"({UNITS[column]}); write the number alone, in that unit",
+                path,
+                line,
+            ) from None
         value = math.nan
     if not math.isfinite(value):
         raise ManifestError(f"{column} = {text!r} is not a finite number", path, line)
     return value
 
 
-def _check_unique(cases: list[Case], path: Path) -> None:
-    seen_files: dict[str, Case] = {}
-    seen_states: dict[tuple[float, float, float | None, float | None], Case] = {}
-    for case in cases:
-        for seen, key, what in (
-            (seen_files, case.id, f"file {case.file!r}"),
-            (
-                seen_states,
-                (case.alpha_deg, case.mach, case.pressure, case.temperature),
-                f"the state alpha_deg={case.alpha_deg:g}, mach={case.mach:g}",
-            ),
-        ):
-            if key in seen:
+def _check_export(
+    export: Path, file: str, folder: Path, outside: bool, path: Path, line: int
+) -> None:
+    """The row's export exists, is a regular file or a folder, and (unless `outside`) lies
+    in the manifest's folder once symlinks and ``..`` are resolved."""
+    if not export.exists():
+        raise ManifestError(
+            f"file {file!r} does not exist (looked for {export}); fix the path or add the export",
+            path,
+            line,
+        )
+    if not outside and not export.resolve().is_relative_to(folder.resolve()):
+        raise ManifestError(
+            f"file {file!r} is outside the manifest's folder {folder.resolve()} (it is "
+            f"{export.resolve()}); {_OUTSIDE_HINT}",
+            path,
+            line,
+        )
+    if not (export.is_file() or export.is_dir()):
+        raise ManifestError(
+            f"file {file!r} is {_file_type(export)}, not a regular file or folder; name the "
+            "export file itself",
+            path,
+            line,
+        )
+
+
+def _exports(
+    export: Path, file: str, folder: Path, outside: bool, path: Path, line: int
+) -> tuple[Path, ...]:
+    """The row's export, or every non-hidden entry of its folder, each a regular file."""
+    if not export.is_dir():
+        return (export,)
+    members = []
+    with os.scandir(export) as entries:
+        for entry in entries:
+            if entry.name.startswith("."):
+                continue
+            member = Path(entry.path)
+            if not entry.is_file():
                 raise ManifestError(
-                    f"{what} is listed twice (also on line {seen[key].line}); "
-                    "keep one row per case",
+                    f"{member} in case folder {file!r} is {_file_type(member)}, not a regular "
+                    "file; a case folder holds only the case's export files: move it out",
                     path,
-                    case.line,
+                    line,
                 )
-            seen[key] = case
+            linked_out = entry.is_symlink() and not member.resolve().is_relative_to(
+                folder.resolve()
+            )
+            if linked_out and not outside:
+                raise ManifestError(
+                    f"{member} in case folder {file!r} links outside the manifest's folder "
+                    f"(to {member.resolve()}); {_OUTSIDE_HINT}",
+                    path,
+                    line,
+                )
+            members.append(member)
+    if not members:
+        raise ManifestError(
+            f"case folder {file!r} ({export}) holds no export files; put the case's exports in "
+            "it or remove the row",
+            path,
+            line,
+        )
+    return tuple(sorted(members))
+
+
+def _file_type(path: Path) -> str:
+    """What a path that is not a regular file is, for error messages."""
+    try:
+        mode = path.stat().st_mode
+    except OSError:
+        return "a broken symbolic link"
+    kinds = (
+        (stat.S_ISDIR, "a folder"),
+        (stat.S_ISFIFO, "a FIFO (named pipe)"),
+        (stat.S_ISCHR, "a character device"),
+        (stat.S_ISBLK, "a block device"),
+        (stat.S_ISSOCK, "a socket"),
+    )
+    return next((name for test, name in kinds if test(mode)), "not a regular file")
+
+
+def _check_unique(
+    cases: list[Case], path: Path, defaults: tuple[float | None, float | None]
+) -> None:
+    """No file in two rows (however spelled, or as a folder's member), no two case names
+    alike, no state twice."""
+    by_file: dict[Path, Case] = {}
+    by_id: dict[str, Case] = {}
+    by_state: dict[tuple[float | None, ...], Case] = {}
+    for case in cases:
+        named = {p.resolve() for p in (case.path, *case.exports)}
+        clash = sorted(named & by_file.keys())
+        if clash:
+            resolved, other = clash[0], by_file[clash[0]]
+            raise ManifestError(
+                f"file {case.file!r} is listed twice (also on line {other.line} as "
+                f"{other.file!r}; both name {resolved}); keep one row per case",
+                path,
+                case.line,
+            )
+        if case.id in by_id:
+            other = by_id[case.id]
+            raise ManifestError(
+                f"files {case.file!r} and {other.file!r} (line {other.line}) get the same case "
+                f"name {case.id!r} ('/' becomes '__'); rename one of them",
+                path,
+                case.line,
+            )
+        state = _state(case, defaults)
+        if state in by_state:
+            raise ManifestError(
+                f"the state {_describe(state)} is listed twice (also on line "
+                f"{by_state[state].line}); keep one row per case",
+                path,
+                case.line,
+            )
+        by_file.update(dict.fromkeys(named, case))
+        by_id[case.id] = by_state[state] = case
+
+
+def _state(case: Case, defaults: tuple[float | None, float | None]) -> tuple[float | None, ...]:
+    """alpha, Mach, p, T with blanks filled from `defaults`, rounded to 12 digits so that a
+    value written in the manifest equals the same value converted from the config's units."""
+    pressure = case.pressure if case.pressure is not None else defaults[0]
+    temperature = case.temperature if case.temperature is not None else defaults[1]
+    values = (case.alpha_deg, case.mach, pressure, temperature)
+    return tuple(None if v is None else float(f"{v:.12g}") for v in values)
+
+
+def _describe(state: tuple[float | None, ...]) -> str:
+    names = ("alpha_deg", "mach", "pressure_pa", "temperature_k")
+    return ", ".join(f"{n}={v:g}" for n, v in zip(names, state, strict=True) if v is not None)

@@ -14,6 +14,7 @@ import sys
 import time
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
+from fnmatch import fnmatchcase
 from pathlib import Path
 from typing import Any
 
@@ -98,8 +99,14 @@ def reduce_case_record(
     blocks, report_files = [], []
     for path in sorted(exports):
         text = decode(Path(path).read_bytes())
-        if is_report_file(text):
+        if fnmatchcase(Path(path).name, reports["pattern"]):
             report_files.append(parse_report_file(text, path))
+        elif is_report_file(text):
+            raise ReductionError(
+                f"{path}: a Fluent report file whose name does not match "
+                f"exports.report_files.pattern {reports['pattern']!r}, so it is not read; rename "
+                "it to match if it belongs to the case, or move it out of the case's folder"
+            )
         else:
             blocks.extend(parse_blocks(text, path))
     tables = latest_tables(blocks)

@@ -355,13 +355,14 @@ def test_report_file_not_matching_the_pattern_stops_the_case(tmp_path):
 
 
 def test_file_matching_the_pattern_must_be_a_report_file(tmp_path):
-    """A Forces report named forces.out is read as a report file, and its first line is not a
-    report file's quoted title: an error naming it, not a silent table."""
+    """The case's own Forces report saved as forces.out (it agrees with the report files, so
+    it was read silently) is read as a report file: an error naming it, not a hidden table."""
     folder = tmp_path / "alpha0_mach0.4"
     shutil.copytree(REPORT_CASE, folder)
-    shutil.copyfile(EXPORT, folder / "forces.out")
-    with pytest.raises(TvcaeroError, match=r"forces\.out"):
+    shutil.copyfile(ROOT / "cfd_exports" / "alpha0_mach0.4.frp", folder / "forces.out")
+    with pytest.raises(TvcaeroError) as error:
         _reduce_folder(folder, _report_settings())
+    assert str(error.value).startswith(f"{folder / 'forces.out'}, line 2: the report file")
 
 
 # --- in the workflow ----------------------------------------------------------------------

@@ -2,9 +2,9 @@
 # the README. Dimensional values are strings with units (any unit pint knows).
 exports:
   manifest: cfd_exports/cases.csv
-  # allow_outside: false        # true accepts exports outside the manifest's folder (../, absolute paths, links out)
-  # report_files:
-  #   pattern: "*.out"           # only files with names like this are read as Fluent report files
+  allow_outside: false         # true accepts exports outside the manifest's folder (../, absolute paths, links out)
+  report_files:
+    pattern: "*.out"           # only files named like this are read as Fluent report files; another report file stops the run
   half_domain: true            # the model was cut at the symmetry plane: double the in-plane forces and the pitching moment; the out-of-plane force and the roll/yaw moments of the half model cancel on the full rocket and are dropped, not doubled
   frame:                       # unit vectors in the export's coordinates
     freestream_at_zero_alpha: [1, 0, 0]   # the flow direction at α = 0 (the nose points against it)

@@ -91,7 +91,8 @@ def reduce_case_record(
     exports: Sequence[str], *, case: str, file: str, state: dict, reduction: dict, reports: dict
 ) -> dict:
     """One case's loads, coefficients and convergence statistics from its exports (Forces
-    reports, transcripts, report files)."""
+    reports, transcripts, report files). A report file is a file whose name matches
+    ``reports["pattern"]``; one that does not match is an error, not read twice or skipped."""
     from .fluent import decode, parse_blocks
     from .reduce import FlightState, latest_tables, reduce_case
     from .reportfile import is_report_file, parse_report_file

@@ -25,7 +25,15 @@ merged_config, config_locator = read_config(
 SETTINGS = load_settings(merged_config, config_locator)
 config.clear()
 config.update(merged_config)
-CASES = {case.id: case for case in read_manifest(SETTINGS.manifest)}
+CASES = {
+    case.id: case
+    for case in read_manifest(
+        SETTINGS.manifest,
+        default_pressure=SETTINGS.freestream.pressure,
+        default_temperature=SETTINGS.freestream.temperature,
+        allow_outside=SETTINGS.allow_outside,
+    )
+}
 
 
 

@@ -80,6 +80,8 @@ class Settings:
     """Everything the pipeline reads from ``config.yaml``, in SI units."""
 
     manifest: str
+    allow_outside: bool
+    report_files_pattern: str
     half_domain: bool
     frame: Frame
     freestream: Freestream
@@ -107,6 +109,7 @@ class Settings:
             "definitions": self.report_definitions,
             "fluent_reference": self.fluent_reference,
             "convergence": self.convergence,
+            "pattern": self.report_files_pattern,
         }
 
 
@@ -164,6 +167,8 @@ def load_settings(config: dict[str, Any], locator: Locator | None = None) -> Set
     area = _size(reference["area"], "area", at("reference.area"))
     return Settings(
         manifest=exports["manifest"],
+        allow_outside=exports["allow_outside"],
+        report_files_pattern=exports["report_files"]["pattern"],
         half_domain=exports["half_domain"],
         frame=frame,
         freestream=Freestream(

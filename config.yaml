@@ -40,3 +40,5 @@ convergence:                   # report-file histories
 tables:                        # lookup tables in fits/tables/ (a regular Mach x alpha grid; negative alpha by symmetry)
   alpha_deg: {min: -5, max: 5, step: 0.5}
   mach: {min: 0.2, max: 0.7, step: 0.05}
+model:                         # what the evaluator may be used for
+  max_mach: 0.9                # AeroModel refuses a higher Mach; below 1 (the models are subsonic)

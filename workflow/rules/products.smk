@@ -30,6 +30,7 @@ rule products:
         geometry_text=SETTINGS.geometry_text,
         damping=SETTINGS.damping,
         convergence=SETTINGS.convergence,
+        max_mach=SETTINGS.max_mach,
         grid=SETTINGS.tables,
         tvcaero_version=TVCAERO_VERSION,  # a new release reruns the steps
     script:

@@ -227,3 +227,20 @@ properties:
         $ref: "#/$defs/grid_axis"
         description: Mach axis [-]; below 1.
         default: {min: 0.2, max: 0.7, step: 0.05}
+  model:
+    type: object
+    description: What the evaluator (AeroModel, the tables, the RocketPy surface) may be used for.
+    additionalProperties: false
+    default: {}
+    properties:
+      max_mach:
+        type: number
+        exclusiveMinimum: 0
+        exclusiveMaximum: 1
+        default: 0.9
+        description: >-
+          The highest Mach number the model is evaluated at [-], written into
+          fits/coefficients.json (validity.max_mach). AeroModel refuses a higher Mach, the
+          lookup-table grid (tables.mach.max) must not pass it, and a fit whose Prandtl-Glauert
+          denominator B + sqrt(1 - M^2) is zero at or below it is refused. Below 1: the models
+          are subsonic.

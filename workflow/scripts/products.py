@@ -23,6 +23,7 @@ run_logged(
             "geometry_text",
             "damping",
             "convergence",
+            "max_mach",
         )
     },
     grid=sm.params.grid,

@@ -72,6 +72,7 @@ class Settings:
     fluent_reference: dict[str, float] | None
     convergence: dict[str, Any]
     tables: dict[str, dict[str, float]]
+    max_mach: float
 
     def reduction_params(self) -> dict[str, Any]:
         """The values the per-case reduction needs, as plain data for Snakemake ``params:``."""
@@ -163,19 +164,24 @@ def load_settings(config: dict[str, Any]) -> Settings:
         report_definitions=_report_definitions(config["report_definitions"]),
         fluent_reference=_fluent_reference(config),
         convergence=dict(config["convergence"]),
-        tables=_tables(config["tables"]),
+        tables=_tables(config["tables"], config["model"]["max_mach"]),
+        max_mach=float(config["model"]["max_mach"]),
     )
 
 
-def _tables(tables: dict[str, dict[str, float]]) -> dict[str, dict[str, float]]:
-    """The lookup-table grid, checked: whole numbers of steps, Mach below 1."""
+def _tables(tables: dict[str, dict[str, float]], max_mach: float) -> dict[str, dict[str, float]]:
+    """The lookup-table grid, checked: whole numbers of steps, Mach in [0, model.max_mach]."""
     for name, axis in tables.items():
         try:
             grid_axis(axis["min"], axis["max"], axis["step"], name)
         except ValueError as e:
             raise ConfigError(str(e)) from e
-    if tables["mach"]["max"] >= 1 or tables["mach"]["min"] < 0:
-        raise ConfigError("tables.mach: the grid must lie in [0, 1): the model is subsonic")
+    if tables["mach"]["max"] > max_mach or tables["mach"]["min"] < 0:
+        raise ConfigError(
+            f"tables.mach: the grid ({tables['mach']['min']:g} to {tables['mach']['max']:g}) "
+            f"must lie in [0, model.max_mach = {max_mach:g}]: lower tables.mach.max, or raise "
+            "model.max_mach (below 1: the model is subsonic)"
+        )
     return {name: dict(axis) for name, axis in tables.items()}
 
 

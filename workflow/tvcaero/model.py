@@ -25,14 +25,25 @@ import numpy as np
 from . import damping
 from .atmosphere import standard_atmosphere
 from .errors import CoefficientsFileError, TvcaeroError
-from .export import SCHEMA_VERSION, fin_geometry, load_json, validate_coefficients
+from .export import (
+    READABLE_SCHEMA_VERSIONS,
+    fin_geometry,
+    load_json,
+    max_mach,
+    validate_coefficients,
+)
 from .models import MODELS
 
 _RANGE_TOLERANCE = 1e-9
+#: The arguments of :meth:`AeroModel.coefficients` and :meth:`AeroModel.loads`, in order,
+#: for the messages that name one.
+_COEFFICIENT_INPUTS = ("alpha_deg", "mach", "pitch_rate", "roll_rate", "velocity", "x_cg")
+_LOAD_INPUTS = ("alpha_deg", "velocity", "altitude", "pitch_rate", "roll_rate", "x_cg")
 
 
 class EvaluationError(TvcaeroError):
-    """A model input outside what the model can represent (Mach ≥ 1, a rate without a speed)."""
+    """A model input the model cannot represent: None, NaN or infinite, Mach above the file's
+    max_mach, a rate without a speed."""
 
 
 class ExtrapolationWarning(UserWarning):
@@ -74,7 +85,12 @@ class AeroModel:
         set_(
             self,
             "_validity",
-            (validity["alpha_deg"]["max"], validity["mach"]["min"], validity["mach"]["max"]),
+            (
+                validity["alpha_deg"]["max"],
+                validity["mach"]["min"],
+                validity["mach"]["max"],
+                max_mach(document),
+            ),
         )
         dynamic = document["dynamic"]
         geometry = {
@@ -100,8 +116,9 @@ class AeroModel:
 
     @classmethod
     def from_json(cls, path: str | Path) -> AeroModel:
-        """Load and validate a coefficients file; a clear error for a wrong schema version or
-        a missing key."""
+        """Load and validate a coefficients file; a :class:`CoefficientsFileError` naming it for
+        a file that is not UTF-8 JSON, a wrong schema version, a missing key, a number that
+        is not finite, or a model with a pole at or below its max_mach."""
         return cls(load_json(path), str(path))
 
     def __setattr__(self, name: str, value: Any) -> None:
@@ -129,6 +146,11 @@ class AeroModel:
         return self._cg
 
     @property
+    def max_mach(self) -> float:
+        """The highest Mach number the model is evaluated at (config ``model.max_mach``)."""
+        return self._validity[3]
+
+    @property
     def document(self) -> Mapping[str, Any]:
         """The coefficients document as loaded (do not modify it)."""
         return self._document
@@ -142,22 +164,24 @@ class AeroModel:
         α [deg], Mach, pitch and roll rates [rad/s]; `velocity` [m/s] is needed when a rate is
         non-zero. `x_cg` [m from the nose tip] moves the moment centre from the fitted CG:
         C_M' = C_M + (x_ref − x_cg)/d·(C_L cos α + C_D sin α), and x_AC follows the CG.
+        Every input must be finite (None only for `velocity` and `x_cg`): an
+        :class:`EvaluationError` names the one that is not.
         """
-        scalar = _all_numbers(alpha_deg, mach, pitch_rate, roll_rate, velocity, x_cg)
-        if scalar:
-            return self._evaluate(
-                float(alpha_deg),
-                float(mach),
-                float(pitch_rate),
-                float(roll_rate),
-                None if velocity is None else float(velocity),
-                self._cg if x_cg is None else float(x_cg),
-                math,
-            )
-        alpha, mach, q, p = (np.asarray(x, float) for x in (alpha_deg, mach, pitch_rate, roll_rate))
-        v = None if velocity is None else np.asarray(velocity, float)
-        cg = self._cg if x_cg is None else np.asarray(x_cg, float)
-        return _broadcast(self._evaluate(alpha, mach, q, p, v, cg, np))
+        values = (alpha_deg, mach, pitch_rate, roll_rate, velocity, x_cg)
+        if _all_numbers(*values):
+            try:
+                a, m, q, p = float(alpha_deg), float(mach), float(pitch_rate), float(roll_rate)
+            except TypeError:
+                _refuse_none(_COEFFICIENT_INPUTS[:4], values)
+            v = None if velocity is None else float(velocity)
+            cg = self._cg if x_cg is None else float(x_cg)
+            if (a + m + q + p + cg + (v or 0.0)) * 0.0 != 0.0:  # a NaN or ±inf (or an overflow)
+                _check_finite(_COEFFICIENT_INPUTS, (a, m, q, p, v, cg))
+            return self._evaluate(a, m, q, p, v, cg, math)
+        a, m, q, p = map(_array, _COEFFICIENT_INPUTS[:4], values[:4])
+        v = None if velocity is None else _array("velocity", velocity)
+        cg = self._cg if x_cg is None else _array("x_cg", x_cg)
+        return _broadcast(self._evaluate(a, m, q, p, v, cg, np))
 
     def rate_derivatives(self, mach, x_cg=None) -> dict[str, Any]:
         """``CL_qhat``, ``CM_qhat``, ``Cl_phat``: the damping derivatives at zero rate per
@@ -165,8 +189,15 @@ class AeroModel:
         linear rate terms (DATCOM, JSBSim, RocketPy's LinearGenericSurface). CM_qhat is positive
         (restoring, the project's sign); a standard-convention C_mq is −CM_qhat."""
         scalar = _all_numbers(mach, x_cg)
-        mach = float(mach) if scalar else np.asarray(mach, float)
-        cg = self._cg if x_cg is None else (float(x_cg) if scalar else np.asarray(x_cg, float))
+        if scalar:
+            if mach is None:
+                _refuse_none(("mach",), (mach,))
+            mach = float(mach)
+            cg = self._cg if x_cg is None else float(x_cg)
+            _check_finite(("mach", "x_cg"), (mach, cg))
+        else:
+            mach = _array("mach", mach)
+            cg = self._cg if x_cg is None else _array("x_cg", x_cg)
         self._check(0.0, mach, 0.0, 0.0, None, math if scalar else np)
         lift, moment, roll = self._damping.derivatives(mach, cg)
         result = {"CL_qhat": lift, "CM_qhat": moment, "Cl_phat": roll}
@@ -177,23 +208,28 @@ class AeroModel:
     ) -> dict[str, Any]:
         """``lift``, ``drag`` [N], ``pitching_moment``, ``rolling_moment`` [N·m], with ``mach``,
         ``dynamic_pressure`` [Pa] and ``density`` [kg/m³], at airspeed `velocity` [m/s] and
-        geometric `altitude` [m] in the ICAO standard atmosphere."""
-        scalar = _all_numbers(alpha_deg, velocity, altitude, pitch_rate, roll_rate, x_cg)
-        xp = math if scalar else np
-        convert = float if scalar else _array
-        velocity = convert(velocity)
+        geometric `altitude` [m] in the ICAO standard atmosphere. Every input must be finite
+        (None only for `x_cg`): an :class:`EvaluationError` names the one that is not."""
+        values = (alpha_deg, velocity, altitude, pitch_rate, roll_rate, x_cg)
+        if _all_numbers(*values):
+            xp = math
+            try:
+                a, v, h = float(alpha_deg), float(velocity), float(altitude)
+                q, p = float(pitch_rate), float(roll_rate)
+            except TypeError:
+                _refuse_none(_LOAD_INPUTS[:5], values)
+            cg = self._cg if x_cg is None else float(x_cg)
+            if (a + v + h + q + p + cg) * 0.0 != 0.0:  # a NaN or ±inf (or an overflow)
+                _check_finite(_LOAD_INPUTS, (a, v, h, q, p, cg))
+        else:
+            xp = np
+            a, v, h, q, p = map(_array, _LOAD_INPUTS[:5], values[:5])
+            cg = self._cg if x_cg is None else _array("x_cg", x_cg)
+        velocity = v
         _check_positive(velocity, "velocity")
-        air = standard_atmosphere(convert(altitude))
+        air = standard_atmosphere(h)
         mach = velocity / air.speed_of_sound
-        c = self._evaluate(
-            convert(alpha_deg),
-            mach,
-            convert(pitch_rate),
-            convert(roll_rate),
-            velocity,
-            self._cg if x_cg is None else convert(x_cg),
-            xp,
-        )
+        c = self._evaluate(a, mach, q, p, velocity, cg, xp)
         q = 0.5 * air.density * velocity * velocity
         force = q * self._consts[0]
         moment = force * self._consts[1]
@@ -206,7 +242,7 @@ class AeroModel:
             "dynamic_pressure": q,
             "density": air.density,
         }
-        return result if scalar else _broadcast(result)
+        return result if xp is math else _broadcast(result)
 
     def _evaluate(self, alpha, mach, q, p, velocity, x_cg, xp) -> dict[str, Any]:
         """Eqs 1a–1d with `xp` = math (floats) or numpy (arrays); the formulas are shared."""
@@ -239,32 +275,41 @@ class AeroModel:
         }
 
     def _check(self, alpha, mach, q, p, velocity, xp) -> None:
+        limit = self._validity[3]
         if xp is math:
-            high_mach = mach >= 1 or mach < 0 or not math.isfinite(mach)
+            outside = not 0.0 <= mach <= limit  # (True for NaN too)
             rates = q != 0 or p != 0
         else:
-            high_mach = bool(np.any(~(np.isfinite(mach) & (mach >= 0) & (mach < 1))))
+            outside = not bool(np.all((mach >= 0) & (mach <= limit)))
             rates = bool(np.any(q != 0) or np.any(p != 0))
-        if high_mach:
-            worst = mach if xp is math else mach[~((mach >= 0) & (mach < 1))].flat[0]
-            raise EvaluationError(
-                f"Mach {float(worst)!r} is outside [0, 1): the model is subsonic (Prandtl-Glauert)"
-            )
+        if outside:
+            worst = mach if xp is math else mach[~((mach >= 0) & (mach <= limit))].flat[0]
+            self._refuse_mach(float(worst))
         if rates and velocity is None:
             raise EvaluationError(
                 "a non-zero pitch or roll rate needs the airspeed: pass velocity="
             )
         if velocity is not None:
             _check_positive(velocity, "velocity")  # (loads has checked it; coefficients has not)
-        alpha_max, mach_min, mach_max = self._validity
+        alpha_max, mach_min, mach_max, _ = self._validity
         alpha_beyond = _beyond(abs(alpha), 0.0, alpha_max, xp)
         mach_beyond = _beyond(mach, mach_min, mach_max, xp)
         if alpha_beyond or mach_beyond:
             self._warn(alpha_beyond, mach_beyond)
 
+    def _refuse_mach(self, mach: float) -> None:
+        limit = self._validity[3]
+        if mach < 0:
+            raise EvaluationError(f"Mach {mach!r} is negative")
+        raise EvaluationError(
+            f"Mach {mach!r} is above max_mach = {limit!r} of {self._source}: the modified "
+            "Prandtl-Glauert models are not evaluated closer to Mach 1. To allow more, set "
+            "model.max_mach (below 1) in config.yaml and rerun snakemake"
+        )
+
     def _warn(self, alpha_beyond: bool, mach_beyond: bool) -> None:
         """One ExtrapolationWarning per model and quantity."""
-        alpha_max, mach_min, mach_max = self._validity
+        alpha_max, mach_min, mach_max, _ = self._validity
         for name, beyond, limits in (
             ("alpha", alpha_beyond, f"|alpha| <= {alpha_max:g} deg"),
             ("Mach", mach_beyond, f"{mach_min:g} <= Mach <= {mach_max:g}"),
@@ -279,8 +324,36 @@ class AeroModel:
                 )
 
 
-def _array(value) -> np.ndarray:
-    return np.asarray(value, float)
+def _array(name: str, value) -> np.ndarray:
+    """`value` as a float array, every element finite; an EvaluationError naming `name` if it
+    is None, not numbers, or holds a NaN or an infinity."""
+    if value is None:
+        _refuse_none((name,), (value,))
+    try:
+        array = np.asarray(value, float)
+    except (TypeError, ValueError) as e:
+        raise EvaluationError(f"{name}: not a number or an array of numbers ({e})") from None
+    finite = np.isfinite(array)
+    if not finite.all():
+        raise EvaluationError(
+            f"{name} holds {array[~finite].flat[0]!r} ({np.count_nonzero(~finite)} of "
+            f"{array.size} values not finite; a None in a list reads as nan): every input must "
+            "be a finite number"
+        )
+    return array
+
+
+def _refuse_none(names: tuple[str, ...], values: tuple) -> None:
+    """Raise the EvaluationError for the first of `names` whose value is None."""
+    name = next(n for n, v in zip(names, values, strict=False) if v is None)
+    raise EvaluationError(f"{name} is None: pass a number (or an array of numbers)")
+
+
+def _check_finite(names: tuple[str, ...], values: tuple) -> None:
+    """Raise an EvaluationError naming the first of `values` that is NaN or infinite."""
+    for name, value in zip(names, values, strict=True):
+        if value is not None and not math.isfinite(value):
+            raise EvaluationError(f"{name} is {value!r}: every input must be a finite number")
 
 
 #: Python and NumPy scalar types: these take the fast scalar path and give floats back.
@@ -323,8 +396,9 @@ def _check_version(document: Any, source: str) -> None:
             f"{source}: expected a JSON object, got {type(document).__name__}"
         )
     found = document.get("schema_version")
-    if found != SCHEMA_VERSION:
+    if found not in READABLE_SCHEMA_VERSIONS:
         raise CoefficientsFileError(
-            f"{source}: schema_version {found!r}, but this tvcaero reads {SCHEMA_VERSION!r}; "
+            f"{source}: schema_version {found!r}, but this tvcaero reads "
+            f"{' or '.join(map(repr, READABLE_SCHEMA_VERSIONS))}; "
             "write the file again with this version (run `snakemake` in the project)"
         )

@@ -10,6 +10,7 @@ even (|α| in Eq 4 and in the C term of Eq 6).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 
@@ -45,6 +46,8 @@ class ModelSpec:
     independent: tuple[str, ...]
     parameter_units: dict[str, str]
     odd_in_alpha: bool
+    #: The parameter added to √(1 − M²) in the Prandtl–Glauert denominator, if the model has one.
+    denominator: str | None = None
 
     @property
     def parameters(self) -> tuple[str, ...]:
@@ -60,6 +63,7 @@ MODELS: dict[str, ModelSpec] = {
         ("alpha", "mach"),
         {"A": "1/deg", "B": "1"},
         odd_in_alpha=True,
+        denominator="B",
     ),
     "CD": ModelSpec(
         "CD",
@@ -78,5 +82,18 @@ MODELS: dict[str, ModelSpec] = {
         ("alpha", "mach"),
         {"A": "1/deg", "B": "1", "C": "1/deg^2", "D": "1/deg"},
         odd_in_alpha=True,
+        denominator="B",
     ),
 }
+
+
+def denominator_pole(b: float) -> float | None:
+    """The Mach number in [0, 1] at which B + √(1 − M²) (Eqs 3 and 6) is zero, or None.
+
+    √(1 − M²) falls from 1 at M = 0 to 0 at M = 1, so the denominator has a zero on [0, 1]
+    exactly when −1 ≤ B ≤ 0, at M = √(1 − B²); there it changes sign. For B < −1 it is negative
+    and for B > 0 positive on the whole subsonic range.
+    """
+    if not -1.0 <= b <= 0.0:
+        return None
+    return math.sqrt(1.0 - b * b)

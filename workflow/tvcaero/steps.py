@@ -217,9 +217,11 @@ def fit_step(
     geometry_text: dict,
     damping: dict,
     convergence: dict,
+    max_mach: float,
 ) -> None:
     """Fit the models to every case and write the coefficients file (with the damping inputs
-    `geometry` [m] and options `damping`), the case table and the regression tables."""
+    `geometry` [m] and options `damping`, and config ``model.max_mach``), the case table and
+    the regression tables."""
     import pandas as pd
 
     from . import tables
@@ -238,7 +240,7 @@ def fit_step(
         log.info("%s: %s, MRE %.3f %%", fit.name, fit.values, fit.mre_percent)
     dynamic = dynamic_block(geometry, geometry_text, damping)
     document = coefficients_document(
-        fits, records, reference, reference_text, half_domain, dynamic, convergence
+        fits, records, reference, reference_text, half_domain, dynamic, convergence, max_mach
     )
     validate_coefficients(document)
     write_atomic(coefficients, dumps_json(document))

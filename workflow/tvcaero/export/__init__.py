@@ -8,19 +8,30 @@ input came from.
 
 from __future__ import annotations
 
+import codecs
 import json
+import math
 from importlib import metadata
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from ..errors import CoefficientsFileError
 from ..files import SCHEMA_DIR
-from ..models import MODELS
+from ..models import MODELS, denominator_pole
 
 if TYPE_CHECKING:  # the evaluator imports this module: keep lmfit out of its imports
     from ..fitting import FitResult
 
-SCHEMA_VERSION = "1.1.0"
+SCHEMA_VERSION = "1.2.0"
+#: The versions this tvcaero reads. 1.1.0 files have no ``validity.max_mach``: they are read
+#: with :data:`DEFAULT_MAX_MACH`, the config default, and checked against it like a new file.
+READABLE_SCHEMA_VERSIONS = ("1.1.0", SCHEMA_VERSION)
+#: config ``model.max_mach`` when it is not set, and the limit of files older than 1.2.0.
+DEFAULT_MAX_MACH = 0.9
+#: The deepest nesting of objects and arrays a coefficients file has (coefficients → CL →
+#: covariance → row is 5 levels below the document) with room to grow; deeper is refused before
+#: anything recurses into it.
+MAX_NESTING = 8
 COEFFICIENTS_SCHEMA = SCHEMA_DIR / "coefficients.schema.json"
 
 #: The libraries whose versions can change the products' bytes (fits, tables, figures).
@@ -58,9 +69,11 @@ def coefficients_document(
     half_domain: bool,
     dynamic: dict[str, Any],
     convergence: dict[str, Any],
+    max_mach: float = DEFAULT_MAX_MACH,
 ) -> dict[str, Any]:
     """The coefficients document for `fits`, fitted to `cases` (the per-case records), with
-    the damping block `dynamic` (:func:`dynamic_block`)."""
+    the damping block `dynamic` (:func:`dynamic_block`) and config ``model.max_mach``, the
+    highest Mach number the evaluator accepts."""
     alphas = [c["alpha_deg"] for c in cases]
     machs = [c["mach"] for c in cases]
     return {
@@ -99,7 +112,11 @@ def coefficients_document(
         "validity": {
             "alpha_deg": {"min": min(alphas), "max": max(alphas)},
             "mach": {"min": min(machs), "max": max(machs)},
-            "note": "the fitted range; outside it the models are extrapolations",
+            "max_mach": max_mach,
+            "note": (
+                "the fitted range; outside it the models are extrapolations. No Mach number "
+                "above max_mach (config model.max_mach) is evaluated"
+            ),
         },
         "provenance": {
             "tvcaero_version": _version("tvcaero"),
@@ -240,9 +257,13 @@ def _coefficient(fit: FitResult) -> dict[str, Any]:
 
 
 def validate_coefficients(document: Any, source: str = "coefficients document") -> None:
-    """Raise :class:`CoefficientsFileError` listing every way `document` breaks the schema."""
+    """Raise :class:`CoefficientsFileError` listing every way `document` breaks the schema, or
+    naming what a schema cannot check: a number that is not finite, nesting deeper than
+    :data:`MAX_NESTING`, a fitted range outside [0, max_mach], a Prandtl–Glauert denominator
+    with a zero at or below max_mach."""
     import jsonschema
 
+    _check_numbers(document, source)
     schema = json.loads(COEFFICIENTS_SCHEMA.read_text())
     errors = sorted(
         jsonschema.Draft202012Validator(schema).iter_errors(document), key=lambda e: list(e.path)
@@ -255,6 +276,79 @@ def validate_coefficients(document: Any, source: str = "coefficients document") 
             f"{source} does not match {COEFFICIENTS_SCHEMA.name} (schema version "
             f"{SCHEMA_VERSION}):\n{listed}"
         )
+    _check_ranges(document, source)
+    _check_poles(document, source)
+
+
+def max_mach(document: dict[str, Any]) -> float:
+    """The highest Mach number `document` may be evaluated at (schema 1.1.0: the default)."""
+    return document["validity"].get("max_mach", DEFAULT_MAX_MACH)
+
+
+def _check_numbers(document: Any, source: str) -> None:
+    """Every number finite, nothing nested deeper than :data:`MAX_NESTING` (an iterative walk:
+    a deep document must not raise RecursionError here)."""
+    bad = []
+    stack = [(document, ())]
+    while stack:
+        value, path = stack.pop()
+        if isinstance(value, float) and not math.isfinite(value):
+            bad.append(f"  - {'/'.join(path)}: {value!r}")
+        elif isinstance(value, dict | list):
+            if len(path) >= MAX_NESTING:
+                raise CoefficientsFileError(_too_deep(source, f"more than {MAX_NESTING}"))
+            items = value.items() if isinstance(value, dict) else enumerate(value)
+            stack.extend((item, (*path, str(key))) for key, item in items)
+    if bad:
+        raise CoefficientsFileError(
+            f"{source}: numbers that are not finite (a coefficients file holds finite numbers "
+            "only; JSON has no NaN or Infinity):\n" + "\n".join(sorted(bad))
+        )
+
+
+def _too_deep(source: object, levels: str) -> str:
+    return (
+        f"{source}: objects and arrays nested {levels} levels deep; a coefficients file has at "
+        f"most {MAX_NESTING}: this is not a tvcaero coefficients file"
+    )
+
+
+def _check_ranges(document: dict[str, Any], source: str) -> None:
+    """The fitted ranges are ranges, and the Mach range lies in [0, max_mach]."""
+    validity = document["validity"]
+    limit = max_mach(document)
+    for name in ("alpha_deg", "mach"):
+        low, high = validity[name]["min"], validity[name]["max"]
+        if low > high:
+            raise CoefficientsFileError(
+                f"{source}: validity/{name}: min {low!r} is above max {high!r}"
+            )
+    low, high = validity["mach"]["min"], validity["mach"]["max"]
+    if low < 0 or high > limit:
+        raise CoefficientsFileError(
+            f"{source}: validity/mach: the fitted range {low!r} to {high!r} leaves [0, "
+            f"max_mach = {limit!r}]: set config model.max_mach (below 1) at or above the "
+            "highest Mach of the CFD cases and rerun snakemake"
+        )
+
+
+def _check_poles(document: dict[str, Any], source: str) -> None:
+    """No Prandtl–Glauert denominator B + √(1 − M²) (Eqs 3, 6) is zero for M in [0, max_mach]:
+    the model would be infinite there and change sign beyond."""
+    limit = max_mach(document)
+    for name, spec in MODELS.items():
+        if spec.denominator is None:
+            continue
+        b = document["coefficients"][name]["parameters"][spec.denominator]["value"]
+        pole = denominator_pole(b)
+        if pole is not None and pole <= limit:
+            raise CoefficientsFileError(
+                f"{source}: coefficients/{name}: the denominator {spec.denominator} + "
+                f"sqrt(1 - mach**2) of {spec.equation} is zero at Mach {pole:.6g} "
+                f"({spec.denominator} = {b!r}), inside the range [0, max_mach = {limit!r}] the "
+                f"model may be evaluated in: {name} is infinite there. Check the fit (the CFD "
+                f"cases), or set config model.max_mach below {pole:.6g} and rerun snakemake"
+            )
 
 
 def _version(package: str) -> str:
@@ -265,8 +359,25 @@ def _version(package: str) -> str:
 
 
 def load_json(path: str | Path) -> Any:
-    """Read a JSON file, with a :class:`CoefficientsFileError` naming it if it is not JSON."""
+    """Read a JSON file, with one :class:`CoefficientsFileError` naming it if it is not UTF-8
+    JSON (RFC 8259: a BOM is ignored): binary, UTF-16, broken or too deeply nested."""
+    data = Path(path).read_bytes()
+    if b"\x00" in data or data.startswith((codecs.BOM_UTF16_LE, codecs.BOM_UTF16_BE)):
+        raise CoefficientsFileError(
+            f"{path}: not a text file in UTF-8 (it has NUL bytes or a UTF-16 byte-order mark: "
+            "binary, or UTF-16 text); JSON files are UTF-8"
+        )
     try:
-        return json.loads(Path(path).read_text())
+        text = data.decode("utf-8-sig")
+    except UnicodeDecodeError as e:
+        line = data.count(b"\n", 0, e.start) + 1
+        raise CoefficientsFileError(
+            f"{path}, line {line}: not UTF-8 text (byte {e.start} is {data[e.start]:#04x}): "
+            "binary, or another encoding; JSON files are UTF-8"
+        ) from None
+    try:
+        return json.loads(text)
     except json.JSONDecodeError as e:
         raise CoefficientsFileError(f"{path}, line {e.lineno}: not valid JSON ({e.msg})") from e
+    except RecursionError:
+        raise CoefficientsFileError(_too_deep(path, "too many")) from None

@@ -470,6 +470,289 @@ def test_not_an_object_raises(tmp_path):
         AeroModel.from_json(_write(tmp_path, [1, 2]))
 
 
+# --- inputs that are not numbers ---------------------------------------------------------------
+
+#: A valid value of every argument: α and Mach inside the fitted range, non-zero rates.
+VALID = {
+    "alpha_deg": 3.0,
+    "mach": 0.5,
+    "pitch_rate": 0.2,
+    "roll_rate": -1.0,
+    "velocity": 170.0,
+    "altitude": 1500.0,
+    "x_cg": 1.5,
+}
+COEFFICIENT_ARGS = ("alpha_deg", "mach", "pitch_rate", "roll_rate", "velocity", "x_cg")
+LOAD_ARGS = ("alpha_deg", "velocity", "altitude", "pitch_rate", "roll_rate", "x_cg")
+NON_FINITE = st.sampled_from([math.nan, math.inf, -math.inf])
+
+
+def _call(method: str, arguments: tuple[str, ...], changed: str, value, as_array: bool):
+    """model.<method>(**VALID) over `arguments` with `changed` set to `value` (as arrays of
+    two elements if `as_array`)."""
+    kwargs = {name: VALID[name] for name in arguments} | {changed: value}
+    if as_array:
+        kwargs = {
+            k: np.array([VALID[k], v]) if k == changed else np.full(2, v) for k, v in kwargs.items()
+        }
+    return getattr(shared_model(), method)(**kwargs)
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    call=st.sampled_from(
+        [("coefficients", COEFFICIENT_ARGS, a) for a in COEFFICIENT_ARGS]
+        + [("loads", LOAD_ARGS, a) for a in LOAD_ARGS]
+        + [("rate_derivatives", ("mach", "x_cg"), a) for a in ("mach", "x_cg")]
+    ),
+    value=NON_FINITE,
+    as_array=st.booleans(),
+)
+def test_any_non_finite_input_is_refused_naming_it(call, value, as_array):
+    """NaN or ±inf in any argument of coefficients, loads or rate_derivatives, as a number
+    or inside an array: EvaluationError whose message starts with that argument's name (not a
+    NaN result, not an error about a derived quantity)."""
+    method, arguments, changed = call
+    with pytest.raises(EvaluationError) as raised:
+        _call(method, arguments, changed, value, as_array)
+    assert str(raised.value).startswith(changed + " "), str(raised.value)
+
+
+@pytest.mark.parametrize(
+    "method, arguments, changed",
+    [("coefficients", COEFFICIENT_ARGS, a) for a in COEFFICIENT_ARGS[:4]]
+    + [("loads", LOAD_ARGS, a) for a in LOAD_ARGS[:5]]
+    + [("rate_derivatives", ("mach",), "mach")],
+)
+@pytest.mark.parametrize("as_array", [False, True], ids=["number", "array"])
+def test_none_input_is_refused_naming_it(method, arguments, changed, as_array):
+    """None where a number is required (velocity and x_cg of coefficients may be None):
+    EvaluationError naming the argument, not TypeError, and not NumPy's silent nan."""
+    kwargs = {name: VALID[name] for name in arguments} | {changed: None}
+    if as_array:  # the other arguments arrays: the NumPy path
+        kwargs = {k: None if v is None else np.full(2, v) for k, v in kwargs.items()}
+    with pytest.raises(EvaluationError, match=rf"^{changed} is None"):
+        getattr(shared_model(), method)(**kwargs)
+
+
+def test_none_inside_a_list_is_refused_naming_it():
+    """[3.0, None] reads as [3, nan] in NumPy: refused, naming alpha_deg."""
+    with pytest.raises(EvaluationError, match=r"^alpha_deg holds nan"):
+        shared_model().coefficients([3.0, None], 0.5)
+
+
+@settings(max_examples=200, deadline=None)
+@given(
+    alpha=st.floats(-20, 20),
+    mach=st.floats(0.0, 0.9),
+    q=st.floats(-5, 5),
+    p=st.floats(-50, 50),
+    velocity=st.floats(1.0, 300.0),
+    x_cg=st.floats(0.5, 2.2),
+    above=st.floats(0.9, 1.0, exclude_min=True, exclude_max=True),
+)
+def test_finite_inputs_up_to_max_mach_give_finite_outputs(alpha, mach, q, p, velocity, x_cg, above):
+    """Every finite state with 0 ≤ Mach ≤ max_mach = 0.9 gives finite coefficients (the
+    denominators have no zero there); any Mach above it in (0.9, 1) is refused."""
+    model = shared_model()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ExtrapolationWarning)
+        values = model.coefficients(alpha, mach, q, p, velocity, x_cg)
+        with pytest.raises(EvaluationError, match="max_mach"):
+            model.coefficients(alpha, above, q, p, velocity, x_cg)
+    assert all(math.isfinite(v) for v in values.values())
+
+
+# --- max_mach ---------------------------------------------------------------------------------
+
+
+def _with_max_mach(limit, version="1.2.0"):
+    """The bundled document as schema `version` with validity.max_mach `limit` (None: absent)."""
+    document = copy.deepcopy(DOCUMENT)
+    document["schema_version"] = version
+    document["validity"].pop("max_mach", None)
+    if limit is not None:
+        document["validity"]["max_mach"] = limit
+    return document
+
+
+def test_mach_above_max_mach_is_refused_with_the_way_out():
+    """Mach 0.95 with max_mach 0.9 (below 1, where the old model still evaluated):
+    EvaluationError naming the value, the limit and config model.max_mach; also in arrays and
+    through loads (300 m/s at sea level is Mach 0.882 < 0.9 < 320 m/s, Mach 0.940)."""
+    model = AeroModel(_with_max_mach(0.9), "c.json")
+    for call in (
+        lambda: model.coefficients(2.0, 0.95),
+        lambda: model.coefficients([2.0, 2.0], [0.5, 0.95]),
+        lambda: model.rate_derivatives(0.95),
+        lambda: model.loads(2.0, 320.0, 0.0),
+    ):
+        with pytest.raises(EvaluationError) as raised:
+            call()
+        message = str(raised.value)
+        assert "max_mach = 0.9" in message and "model.max_mach" in message and "c.json" in message
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ExtrapolationWarning)
+        assert math.isfinite(model.loads(2.0, 300.0, 0.0)["lift"])
+
+
+def test_between_fitted_range_and_max_mach_warns():
+    """Mach 0.85: beyond the fitted 0.7, below max_mach 0.9: a number and an
+    ExtrapolationWarning naming Mach, as before."""
+    model = AeroModel(_with_max_mach(0.9), "c.json")
+    caught = _recorded(lambda: model.coefficients(2.0, 0.85))
+    assert len(caught) == 1 and "Mach" in str(caught[0].message)
+
+
+def test_max_mach_is_read_from_the_file():
+    """max_mach 0.8 in the file: Mach 0.85 is refused; 0.8 is not."""
+    model = AeroModel(_with_max_mach(0.8))
+    assert model.max_mach == 0.8
+    with pytest.raises(EvaluationError, match=r"max_mach = 0\.8"):
+        model.coefficients(2.0, 0.85)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ExtrapolationWarning)
+        model.coefficients(2.0, 0.8)
+
+
+def test_schema_1_1_file_without_max_mach_reads_the_default():
+    """A 1.1.0 file (no max_mach) is read with the config default 0.9, pole check included;
+    a 1.2.0 file without it is refused, naming max_mach."""
+    assert AeroModel(_with_max_mach(None, "1.1.0")).max_mach == 0.9
+    with pytest.raises(CoefficientsFileError, match="'max_mach' is a required property"):
+        AeroModel(_with_max_mach(None, "1.2.0"))
+
+
+def _pole_document(name, b, limit=0.9):
+    document = _with_max_mach(limit)
+    document["coefficients"][name]["parameters"]["B"]["value"] = b
+    return document
+
+
+def test_bundled_cm_pole_is_above_max_mach():
+    """The example's B_CM = −0.0648 puts the C_M pole at √(1 − B²) ≈ 0.9979, above 0.9: it
+    loads (and the committed file's B is what this test assumes)."""
+    assert P["CM"]["B"] == pytest.approx(-0.0648, abs=5e-5)
+    AeroModel(_pole_document("CM", P["CM"]["B"]))
+
+
+@pytest.mark.parametrize("name", ["CL", "CM"])
+def test_denominator_zero_below_max_mach_is_refused(name):
+    """B = −0.5: B + √(1 − M²) = 0 at M = √0.75 = 0.866025 < 0.9: CoefficientsFileError naming
+    the coefficient, the pole, B and the way out; with max_mach 0.86 it loads."""
+    with pytest.raises(CoefficientsFileError) as raised:
+        AeroModel(_pole_document(name, -0.5), "c.json")
+    message = str(raised.value)
+    assert f"c.json: coefficients/{name}" in message
+    assert "Mach 0.866025" in message and "B = -0.5" in message and "model.max_mach" in message
+    AeroModel(_pole_document(name, -0.5, limit=0.86))
+
+
+@pytest.mark.parametrize("b", [-1.0, -0.9, -0.436])
+def test_every_pole_in_the_range_is_refused(b):
+    """B = −1 (pole at M = 0), −0.9 (0.436), −0.436 (0.8999): all inside [0, 0.9]."""
+    assert math.sqrt(1 - b * b) <= 0.9
+    with pytest.raises(CoefficientsFileError, match="is zero at Mach"):
+        AeroModel(_pole_document("CL", b))
+
+
+def test_fitted_range_beyond_max_mach_is_refused():
+    """Fitted up to Mach 0.7 with max_mach 0.6: the file contradicts itself."""
+    with pytest.raises(CoefficientsFileError, match=r"validity/mach.*max_mach = 0.6"):
+        AeroModel(_with_max_mach(0.6))
+
+
+# --- numbers a coefficients file must not hold ------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    "path, literal",
+    [
+        (("coefficients", "CM", "parameters", "B", "value"), "NaN"),
+        (("coefficients", "CL", "parameters", "A", "value"), "Infinity"),
+        (("coefficients", "CD", "parameters", "B", "value"), "-Infinity"),
+        (("coefficients", "CD", "parameters", "A", "value"), "1e999"),
+        (("reference", "length", "value"), "NaN"),
+        (("validity", "mach", "max"), "NaN"),
+        (("validity", "alpha_deg", "min"), "NaN"),
+        (("dynamic", "geometry", "span", "value"), "NaN"),
+    ],
+)
+def test_non_finite_numbers_in_the_file_are_refused(tmp_path, path, literal):
+    """NaN, ±Infinity (which Python's json reads by default) and 1e999 (read as inf) written
+    into a copy of the bundled file: CoefficientsFileError naming the file and the key path."""
+    marker = "__VALUE__"
+    document = copy.deepcopy(DOCUMENT)
+    parent = document
+    for key in path[:-1]:
+        parent = parent[key]
+    parent[path[-1]] = marker
+    file = tmp_path / "coefficients.json"
+    file.write_text(json.dumps(document, indent=2).replace(f'"{marker}"', literal))
+    with pytest.raises(CoefficientsFileError) as raised:
+        AeroModel.from_json(file)
+    message = str(raised.value)
+    assert str(file) in message and "/".join(path) in message and "not finite" in message
+
+
+def test_zero_span_is_refused(tmp_path):
+    """A fin of zero span has no lift slope: refused on load, naming the key."""
+    document = copy.deepcopy(DOCUMENT)
+    document["dynamic"]["geometry"]["span"]["value"] = 0.0
+    with pytest.raises(CoefficientsFileError, match="dynamic/geometry/span/value"):
+        AeroModel.from_json(_write(tmp_path, document))
+
+
+# --- files that are not UTF-8 JSON ------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    "make",
+    [
+        lambda text: text.encode("utf-16"),  # with its BOM
+        lambda text: text.encode("utf-16-le"),  # without
+        lambda text: text.encode("utf-16-be"),
+        lambda text: (ROOT / "fits" / "figures" / "fig5_lift_vs_mach.png").read_bytes(),  # binary
+        lambda text: text.encode("latin-1", "replace") + b"\xff\xfe\xe9",  # not UTF-8
+    ],
+    ids=["utf-16-bom", "utf-16-le", "utf-16-be", "png", "latin-1"],
+)
+def test_binary_or_utf16_file_gets_one_message(tmp_path, make):
+    """The bundled file re-encoded as UTF-16, a PNG, bytes that are not UTF-8: one
+    CoefficientsFileError naming the file (not UnicodeDecodeError, not "not valid JSON")."""
+    file = tmp_path / "coefficients.json"
+    file.write_bytes(make(PATH.read_text()))
+    with pytest.raises(CoefficientsFileError) as raised:
+        AeroModel.from_json(file)
+    message = str(raised.value)
+    assert message.startswith(str(file)) and "UTF-8" in message
+    error = raised.value  # one message: no decoding error chained under it
+    assert error.__cause__ is None and (error.__context__ is None or error.__suppress_context__)
+
+
+def test_utf8_bom_is_accepted(tmp_path):
+    """RFC 8259 lets a parser ignore a UTF-8 byte-order mark."""
+    file = tmp_path / "coefficients.json"
+    file.write_bytes(b"\xef\xbb\xbf" + PATH.read_bytes())
+    assert AeroModel.from_json(file).reference_length == DOCUMENT["reference"]["length"]["value"]
+
+
+@pytest.mark.parametrize("depth", [100_000, 9])
+def test_deep_nesting_gets_one_message(tmp_path, depth):
+    """100,000 nested lists (Python's json raises RecursionError) and 9 (parses, but 12 levels
+    deep is deeper than a coefficients file is) under variables.alpha: one CoefficientsFileError
+    naming the file."""
+    document = copy.deepcopy(DOCUMENT)
+    document["variables"]["alpha"]["extra"] = "__DEEP__"  # the schema lets variables grow
+    file = tmp_path / "coefficients.json"
+    nested = "[" * depth + "]" * depth
+    file.write_text(json.dumps(document).replace('"__DEEP__"', nested))
+    with pytest.raises(CoefficientsFileError) as raised:
+        AeroModel.from_json(file)
+    message = str(raised.value)
+    assert message.startswith(str(file)) and "nested" in message
+
+
 # --- warnings ---------------------------------------------------------------------------------
 
 

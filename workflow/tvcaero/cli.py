@@ -2,18 +2,25 @@
 
 ``tvcaero eval --coefficients fits/coefficients.json --alpha 3 --velocity 180 --altitude 1500``
 prints the coefficients and loads at one flight state (``--json`` for a machine-readable
-object); ``tvcaero example DIR`` writes the bundled example's Fluent exports.
+object, :func:`json_document`); ``tvcaero example DIR`` writes the bundled example's Fluent
+exports.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import math
+import os
 import sys
 import warnings
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
+from typing import TYPE_CHECKING
 
 from .errors import TvcaeroError
+
+if TYPE_CHECKING:  # the model imports NumPy: only `eval` needs it
+    from .model import AeroModel
 
 _ROWS = (
     ("mach", "Mach number", "-"),
@@ -36,18 +43,59 @@ _ROWS = (
 )
 
 
-def evaluate(args: argparse.Namespace) -> dict[str, float]:
-    """Coefficients and loads at the state the arguments describe."""
-    from .model import AeroModel
+#: The state's inputs: (argument, JSON key = the AeroModel argument, unit).
+_INPUTS = (
+    ("alpha", "alpha_deg", "deg"),
+    ("velocity", "velocity", "m/s"),
+    ("altitude", "altitude", "m"),
+    ("pitch_rate", "pitch_rate", "rad/s"),
+    ("roll_rate", "roll_rate", "rad/s"),
+    ("x_cg", "x_cg", "m"),
+)
 
-    model = AeroModel.from_json(args.coefficients)
+
+def json_document(values: dict[str, float], args: argparse.Namespace, x_cg: float) -> dict:
+    """What ``eval --json`` prints: ``{"coefficients": file, "inputs": {...}, "values": {...},
+    "units": {...}}``. ``inputs`` and ``values`` are keyed by AeroModel's argument and result
+    names, ``units`` holds the unit of every key of both ("1" for a dimensionless one);
+    ``inputs.x_cg`` is the moment centre used (the fitted CG when --x-cg is not given)."""
+    inputs = {key: float(getattr(args, name)) for name, key, _ in _INPUTS if name != "x_cg"}
+    inputs["x_cg"] = x_cg
+    units = {key: unit for _, key, unit in _INPUTS}
+    units.update({key: "1" if unit == "-" else unit for key, _, unit in _ROWS})
+    return {
+        "coefficients": str(args.coefficients),
+        "inputs": inputs,
+        "values": {key: values[key] for key, _, _ in _ROWS},
+        "units": units,
+    }
+
+
+def finite_float(text: str) -> float:
+    """An argparse type: a finite number (``nan``, ``inf`` are refused with argparse's
+    message naming the option)."""
+    value = float(text)
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"{text!r} is not a finite number")
+    return value
+
+
+def evaluate(model: AeroModel, args: argparse.Namespace) -> dict[str, float]:
+    """Coefficients and loads of `model` at the state the arguments describe."""
     loads = model.loads(
         args.alpha, args.velocity, args.altitude, args.pitch_rate, args.roll_rate, args.x_cg
     )
     coefficients = model.coefficients(
         args.alpha, loads["mach"], args.pitch_rate, args.roll_rate, args.velocity, args.x_cg
     )
-    return {key: float(value) for key, value in (coefficients | loads).items()}
+    values = {key: float(value) for key, value in (coefficients | loads).items()}
+    bad = [key for key, value in values.items() if not math.isfinite(value)]
+    if bad:  # finite inputs inside max_mach give finite numbers: this is a bug, not bad input
+        raise RuntimeError(
+            f"the model returned non-finite {', '.join(bad)} at a valid state: a bug in tvcaero; "
+            "please report it with this command line"
+        )
+    return values
 
 
 def _print_table(values: dict[str, float], args: argparse.Namespace) -> None:
@@ -64,18 +112,23 @@ def main(argv: Sequence[str] | None = None) -> int:
     commands = parser.add_subparsers(dest="command", required=True)
     ev = commands.add_parser("eval", help="coefficients and loads at one flight state")
     ev.add_argument("--coefficients", default="fits/coefficients.json", help="coefficients JSON")
-    ev.add_argument("--alpha", type=float, required=True, help="angle of attack [deg]")
-    ev.add_argument("--velocity", type=float, required=True, help="airspeed [m/s]")
-    ev.add_argument("--altitude", type=float, required=True, help="geometric altitude [m]")
-    ev.add_argument("--pitch-rate", type=float, default=0.0, help="pitch rate q [rad/s]")
-    ev.add_argument("--roll-rate", type=float, default=0.0, help="roll rate p [rad/s]")
+    number = finite_float
+    ev.add_argument("--alpha", type=number, required=True, help="angle of attack [deg]")
+    ev.add_argument("--velocity", type=number, required=True, help="airspeed [m/s]")
+    ev.add_argument("--altitude", type=number, required=True, help="geometric altitude [m]")
+    ev.add_argument("--pitch-rate", type=number, default=0.0, help="pitch rate q [rad/s]")
+    ev.add_argument("--roll-rate", type=number, default=0.0, help="roll rate p [rad/s]")
     ev.add_argument(
         "--x-cg",
-        type=float,
+        type=number,
         default=None,
         help="CG from the nose tip [m] (default: the fitted one)",
     )
-    ev.add_argument("--json", action="store_true", help="print one JSON object")
+    ev.add_argument(
+        "--json",
+        action="store_true",
+        help="print one JSON object: coefficients (file), inputs, values, units",
+    )
     ex = commands.add_parser("example", help="write the bundled example's Fluent exports")
     ex.add_argument("directory", nargs="?", default="cfd_exports")
     ex.add_argument("--alphas", type=float, nargs="+", help="angles of attack [deg]")
@@ -86,21 +139,37 @@ def main(argv: Sequence[str] | None = None) -> int:
             from .example import ALPHAS_DEG, MACHS, write_example
 
             grid = (args.alphas or ALPHAS_DEG, args.machs or MACHS)
-            for path in write_example(args.directory, *grid):
-                print(path)
-            return 0
+            paths = write_example(args.directory, *grid)
+            return _output(lambda: print(*paths, sep="\n"))
+        from .model import AeroModel
+
+        model = AeroModel.from_json(args.coefficients)
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
-            values = evaluate(args)
+            values = evaluate(model, args)
         for warning in caught:
             print(f"tvcaero: warning: {warning.message}", file=sys.stderr)
-    except (TvcaeroError, OSError) as e:
+    except (TvcaeroError, OSError, RuntimeError) as e:
         print(f"tvcaero: error: {e}", file=sys.stderr)
         return 2
     if args.json:
-        print(json.dumps(values, indent=2))
-    else:
-        _print_table(values, args)
+        x_cg = model.cg_from_nose if args.x_cg is None else args.x_cg
+        text = json.dumps(json_document(values, args, x_cg), indent=2, allow_nan=False)
+        return _output(lambda: print(text))
+    return _output(lambda: _print_table(values, args))
+
+
+def _output(write: Callable[[], None]) -> int:
+    """Run `write` (printing to stdout) and flush; a reader that closed the pipe early
+    (``| head -1``) ends the command quietly, as Python's documentation of SIGPIPE recommends:
+    stdout goes to devnull so that the flush at exit cannot raise again."""
+    try:
+        write()
+        sys.stdout.flush()
+    except BrokenPipeError:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        return 1
     return 0
 
 

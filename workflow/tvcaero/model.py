@@ -336,7 +336,7 @@ def _array(name: str, value) -> np.ndarray:
     finite = np.isfinite(array)
     if not finite.all():
         raise EvaluationError(
-            f"{name} holds {array[~finite].flat[0]!r} ({np.count_nonzero(~finite)} of "
+            f"{name} holds {float(array[~finite].flat[0])!r} ({np.count_nonzero(~finite)} of "
             f"{array.size} values not finite; a None in a list reads as nan): every input must "
             "be a finite number"
         )

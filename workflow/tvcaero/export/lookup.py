@@ -18,6 +18,7 @@ from typing import Any
 import numpy as np
 
 from ..config import grid_axis
+from ..errors import ConfigError
 from ..files import write_atomic
 from ..model import AeroModel
 
@@ -50,6 +51,7 @@ def write_tables(
     model = AeroModel.from_json(coefficients)
     alpha = grid_axis(*(grid["alpha_deg"][k] for k in ("min", "max", "step")), "alpha_deg")
     mach = grid_axis(*(grid["mach"][k] for k in ("min", "max", "step")), "mach")
+    _check_mach_limit(mach, model, coefficients)
     mach_grid, alpha_grid = np.meshgrid(mach, alpha, indexing="ij")
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # the extrapolated cells are marked in the files
@@ -69,6 +71,17 @@ def write_tables(
     return [*written, directory / LONG_FILE]
 
 
+def _check_mach_limit(mach: np.ndarray, model: AeroModel, source) -> None:
+    """The grid stays within the model's max_mach: a table cell the evaluator refuses would
+    hand a simulator numbers nearer the Prandtl–Glauert singularity than the model allows."""
+    if mach[-1] > model.max_mach or mach[0] < 0:
+        raise ConfigError(
+            f"tables.mach: the grid ({mach[0]:g} to {mach[-1]:g}) leaves [0, model.max_mach = "
+            f"{model.max_mach:g}] of {source}: lower tables.mach.max, or raise model.max_mach "
+            "(below 1), in config.yaml and rerun snakemake"
+        )
+
+
 def _header(model: AeroModel, source, mach, alpha, grid, fine) -> list[str]:
     validity = model.document["validity"]
     reference = model.document["reference"]
@@ -84,7 +97,8 @@ def _header(model: AeroModel, source, mach, alpha, grid, fine) -> list[str]:
         f"{validity['mach']['min']:g} <= Mach <= {validity['mach']['max']:g}; cells outside "
         "it are extrapolations of the fitted model",
         "extrapolation policy: interpolate linearly inside the table; outside it hold the edge "
-        "values (clamp, as JSBSim tables do); never use it at Mach >= 1 (the model is subsonic)",
+        f"values (clamp, as JSBSim tables do); never use it above Mach {model.max_mach:g} "
+        "(model.max_mach: the model is subsonic)",
     ]
 
 

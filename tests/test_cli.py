@@ -5,6 +5,10 @@ from __future__ import annotations
 
 import csv
 import json
+import math
+import os
+import subprocess
+import sys
 
 import pytest
 
@@ -54,7 +58,7 @@ def test_eval_json_has_the_same_numbers(capsys):
     """--json prints one object whose loads and coefficients are AeroModel's, exactly."""
     code, out, _ = run(capsys, "eval", "--coefficients", PATH, *STATE, "--json")
     assert code == 0
-    values = json.loads(out)
+    values = json.loads(out)["values"]
     model = AeroModel.from_json(PATH)
     loads = model.loads(3.0, 180.0, 1500.0)
     coefficients = model.coefficients(3.0, loads["mach"], velocity=180.0)
@@ -67,16 +71,114 @@ def test_eval_passes_rates_and_cg(capsys):
     argv = ["--pitch-rate", "0.4", "--roll-rate", "-2.5", "--x-cg", "1.6", "--json"]
     code, out, _ = run(capsys, "eval", "--coefficients", PATH, *STATE, *argv)
     assert code == 0
-    values = json.loads(out)
+    values = json.loads(out)["values"]
     model = AeroModel.from_json(PATH)
     loads = model.loads(3.0, 180.0, 1500.0, pitch_rate=0.4, roll_rate=-2.5, x_cg=1.6)
     coefficients = model.coefficients(3.0, loads["mach"], 0.4, -2.5, 180.0, 1.6)
     for key, value in (coefficients | loads).items():
         assert values[key] == pytest.approx(value, rel=1e-15), key
     assert values["CM_q"] > 0 and values["Cl_p"] > 0  # q > 0 restores; p < 0 is opposed
-    default = json.loads(run(capsys, "eval", "--coefficients", PATH, *STATE, "--json")[1])
+    default = json.loads(run(capsys, "eval", "--coefficients", PATH, *STATE, "--json")[1])["values"]
     assert values["pitching_moment"] != default["pitching_moment"]
     assert values["rolling_moment"] != 0.0 == default["rolling_moment"]
+
+
+#: The unit of every input and result, written out here from AeroModel's docstrings.
+UNITS = {
+    "alpha_deg": "deg",
+    "velocity": "m/s",
+    "altitude": "m",
+    "pitch_rate": "rad/s",
+    "roll_rate": "rad/s",
+    "x_cg": "m",
+    **dict.fromkeys(("mach", "CL", "CD", "CM", "CL_q", "CM_q", "Cl_p"), "1"),
+    **dict.fromkeys(("CL_total", "CD_total", "CM_total", "Cl_total"), "1"),
+    "density": "kg/m^3",
+    "dynamic_pressure": "Pa",
+    "lift": "N",
+    "drag": "N",
+    "pitching_moment": "N*m",
+    "rolling_moment": "N*m",
+}
+
+
+def test_eval_json_has_inputs_and_units(capsys):
+    """--json holds the file, the inputs as given (x_cg: the fitted CG when not given), the
+    values and the unit of every input and value."""
+    argv = ["--alpha", "-2.5", "--velocity", "150", "--altitude", "800", "--roll-rate", "1.5"]
+    code, out, _ = run(capsys, "eval", "--coefficients", PATH, *argv, "--json")
+    assert code == 0
+    document = json.loads(out)
+    assert sorted(document) == ["coefficients", "inputs", "units", "values"]
+    assert document["coefficients"] == PATH
+    assert document["inputs"] == {
+        "alpha_deg": -2.5,
+        "velocity": 150.0,
+        "altitude": 800.0,
+        "pitch_rate": 0.0,
+        "roll_rate": 1.5,
+        "x_cg": 60 * 0.0254,  # config.yaml: cg_from_nose 60 in
+    }
+    assert document["units"] == UNITS
+    assert set(document["values"]) == set(UNITS) - set(document["inputs"])
+
+
+@pytest.mark.parametrize("option", ["--alpha", "--velocity", "--altitude", "--x-cg"])
+@pytest.mark.parametrize("text", ["nan", "inf", "-inf"])
+def test_non_finite_option_is_our_message(capsys, option, text):
+    """--alpha nan (or inf) is refused by the argument parser, naming the option: exit 2,
+    a usage line and one error line, no traceback, nothing on stdout."""
+    state = dict(zip(STATE[::2], STATE[1::2], strict=True)) | {option: text}
+    argv = [f"{name}={value}" for name, value in state.items()]  # = keeps -inf a value
+    with pytest.raises(SystemExit) as raised:
+        main(["eval", "--coefficients", PATH, *argv])
+    out, err = capsys.readouterr()
+    assert raised.value.code == 2 and out == ""
+    assert err.splitlines()[-1] == (
+        f"tvcaero eval: error: argument {option}: {text!r} is not a finite number"
+    )
+
+
+def test_non_finite_result_is_refused_not_printed(capsys, monkeypatch):
+    """If the model ever returned NaN at a valid state (a bug), --json prints nothing and
+    the error names the value, instead of printing the non-JSON literal NaN."""
+    loads = AeroModel.loads
+
+    def broken(self, *args, **kwargs):
+        return loads(self, *args, **kwargs) | {"lift": math.nan}
+
+    monkeypatch.setattr(AeroModel, "loads", broken)
+    code, out, err = run(capsys, "eval", "--coefficients", PATH, *STATE, "--json")
+    assert code == 2 and out == ""
+    assert err.startswith("tvcaero: error:") and "lift" in err and "bug" in err
+
+
+def _command(*argv: str) -> list[str]:
+    return [sys.executable, "-m", "tvcaero.cli", "eval", "--coefficients", PATH, *STATE, *argv]
+
+
+@pytest.mark.parametrize("argv", [["--json"], []], ids=["json", "table"])
+def test_closed_pipe_exits_quietly(argv):
+    """stdout is a pipe whose reader has gone before anything is written (the parent closes
+    it at once; the interpreter takes far longer to start): exit 1, as Python's docs of
+    SIGPIPE recommend, and nothing on stderr (no BrokenPipeError traceback, no 'Exception
+    ignored')."""
+    process = subprocess.Popen(_command(*argv), stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    process.stdout.close()
+    err = process.stderr.read()
+    process.stderr.close()
+    assert process.wait() == 1
+    assert err == b""
+
+
+def test_piped_into_head_has_no_traceback():
+    """`tvcaero eval ... --json | head -1`: the first line of the object, a clean stderr."""
+    command = " ".join(_command("--json")) + " | head -1"
+    result = subprocess.run(
+        ["sh", "-c", command], capture_output=True, text=True, check=False, env=os.environ
+    )
+    assert result.stdout == "{\n"
+    assert "Traceback" not in result.stderr and "Error" not in result.stderr
 
 
 def test_supersonic_is_an_error(capsys):
@@ -101,7 +203,7 @@ def test_extrapolation_warning_goes_to_stderr(capsys):
     argv = ["--alpha", "8", "--velocity", "180", "--altitude", "1500", "--json"]
     code, out, err = run(capsys, "eval", "--coefficients", PATH, *argv)
     assert code == 0
-    assert json.loads(out)["CL"] > 0
+    assert json.loads(out)["values"]["CL"] > 0
     lines = err.splitlines()
     assert len(lines) == 1
     assert lines[0].startswith("tvcaero: warning:") and "alpha" in lines[0]

@@ -9,14 +9,17 @@ import warnings
 
 import numpy as np
 import pytest
+import yaml
 
 from conftest import ROOT
 from tvcaero import AeroModel
-from tvcaero.config import grid_axis
-from tvcaero.export.lookup import GRID_FILES, LONG_FILE, bilinear
+from tvcaero.config import grid_axis, load_settings
+from tvcaero.errors import ConfigError
+from tvcaero.export.lookup import GRID_FILES, LONG_FILE, bilinear, write_tables
 
 TABLES = ROOT / "fits" / "tables"
-MODEL = AeroModel.from_json(ROOT / "fits" / "coefficients.json")
+COEFFICIENTS = ROOT / "fits" / "coefficients.json"
+MODEL = AeroModel.from_json(COEFFICIENTS)
 
 
 def _read_grid(path):
@@ -94,3 +97,51 @@ def test_grid_axis_rejects_uneven_steps():
     np.testing.assert_allclose(grid_axis(0.2, 0.7, 0.05, "mach"), np.linspace(0.2, 0.7, 11))
     with pytest.raises(ValueError, match="whole number of steps"):
         grid_axis(0.2, 0.7, 0.3, "mach")
+
+
+def _grid(mach_max: float) -> dict:
+    return {
+        "alpha_deg": {"min": 0, "max": 5, "step": 2.5},
+        "mach": {"min": 0.5, "max": mach_max, "step": 0.05},
+    }
+
+
+def test_tables_refuse_a_grid_above_max_mach(tmp_path):
+    """A grid to Mach 0.95 (below 1, which the tables took before) for a file whose max_mach
+    is 0.9: ConfigError naming tables.mach, the limit and the file, and no table written."""
+    with pytest.raises(ConfigError) as raised:
+        write_tables(COEFFICIENTS, _grid(0.95), tmp_path)
+    message = str(raised.value)
+    assert message.startswith("tables.mach:") and "model.max_mach = 0.9" in message
+    assert str(COEFFICIENTS) in message
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_tables_up_to_max_mach_are_written_and_say_the_limit(tmp_path):
+    """A grid that ends at max_mach 0.9 is written; its header names the limit."""
+    written = write_tables(COEFFICIENTS, _grid(0.9), tmp_path)
+    comments, mach, _, table = _read_grid(tmp_path / GRID_FILES["CM"])
+    assert mach[-1] == 0.9 and np.isfinite(table).all() and len(written) == 4
+    assert any("never use it above Mach 0.9 (model.max_mach" in line for line in comments)
+
+
+def _config(tables_mach_max: float, **model) -> dict:
+    config = yaml.safe_load((ROOT / "config.yaml").read_text())
+    config["tables"]["mach"]["max"] = tables_mach_max
+    config["model"] = model
+    return config
+
+
+def test_config_refuses_tables_above_max_mach():
+    """config.yaml with tables.mach.max 0.95 and the default model.max_mach 0.9: the
+    ConfigError is raised while the config is read, naming both keys."""
+    with pytest.raises(ConfigError, match=r"tables\.mach.*model\.max_mach = 0\.9"):
+        load_settings(_config(0.95))
+    assert load_settings(_config(0.95, max_mach=0.95)).max_mach == 0.95
+
+
+@pytest.mark.parametrize("limit", [1.0, 1.2, 0.0])
+def test_config_max_mach_must_be_below_one(limit):
+    """model.max_mach 1 or above (the models are subsonic), or 0: a schema error naming it."""
+    with pytest.raises(ConfigError, match=r"model\.max_mach"):
+        load_settings(_config(0.7, max_mach=limit))

@@ -459,3 +459,19 @@ def test_missing_rocketpy_says_how_to_install(monkeypatch):
     with pytest.raises(adapter.RocketPyError, match=r"pip install -e '\.\[rocketpy\]'"):
         adapter.rocketpy_surface(COEFFICIENTS)
     assert issubclass(adapter.RocketPyError, TvcaeroError)
+
+
+def test_surface_refuses_mach_above_max_mach():
+    """The surface evaluates the model at RocketPy's Mach: at 0.95 (below 1, which it took
+    before) with the file's max_mach 0.9 it raises the model's EvaluationError naming the
+    limit, in the force routine and in the inspection coefficients alike."""
+    from tvcaero.model import EvaluationError
+
+    surface = adapter.rocketpy_surface(COEFFICIENTS)
+    assert surface.model.max_mach == 0.9
+    air = standard_atmosphere(0.0)
+    speed = 0.95 * air.speed_of_sound
+    with pytest.raises(EvaluationError, match=r"max_mach = 0\.9"):
+        surface.loads_in_body_axes((0.0, 0.05 * speed, speed), 0.95, air.density, (0, 0, 0))
+    with pytest.raises(EvaluationError, match=r"max_mach = 0\.9"):
+        surface.static_coefficients(0.05, 0.0, 0.95)

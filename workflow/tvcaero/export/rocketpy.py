@@ -286,7 +286,10 @@ def rocketpy_surface(
     and where it must be added to the rocket; the default is the JSON's ``cg_from_nose``, about
     which the static C_M was fitted. :func:`add_to_rocket` uses the rocket's centre of dry mass
     instead (see the module docstring for why). Raises :class:`RocketPyError` if RocketPy is
-    not installed.
+    not installed. The surface has no Mach range of its own: it evaluates the model at
+    RocketPy's Mach, so a flight that passes the file's ``validity.max_mach`` (config
+    ``model.max_mach``) stops with the model's :class:`~tvcaero.model.EvaluationError` naming
+    the limit, never with numbers from nearer the Prandtl–Glauert singularity.
     """
     _require_rocketpy()
     model = _load(source)

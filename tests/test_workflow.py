@@ -119,8 +119,10 @@ def test_changed_export_reruns_only_its_chain(run_copy):
 def test_changed_manifest_row_reruns_only_that_case(run_copy):
     directory = run_copy
     manifest = directory / "cfd_exports" / "cases.csv"
+    # 100 kPa, not a larger change: 90 kPa moved the fit's C_M pole to Mach 0.81, which the
+    # products step rightly refuses below model.max_mach 0.9
     manifest.write_text(
-        manifest.read_text().replace("alpha5_mach0.7.frp,5,0.7", "alpha5_mach0.7.frp,5,0.7,90000")
+        manifest.read_text().replace("alpha5_mach0.7.frp,5,0.7", "alpha5_mach0.7.frp,5,0.7,100000")
     )
     manifest.write_text(
         manifest.read_text().replace("file,alpha_deg,mach", "file,alpha_deg,mach,pressure_pa")

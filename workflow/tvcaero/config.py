@@ -94,6 +94,7 @@ class Settings:
     fluent_reference: dict[str, float] | None
     convergence: dict[str, Any]
     tables: dict[str, dict[str, float]]
+    max_mach: float
 
     def reduction_params(self) -> dict[str, Any]:
         """The values the per-case reduction needs, as plain data for Snakemake ``params:``."""
@@ -197,7 +198,8 @@ def load_settings(config: dict[str, Any], locator: Locator | None = None) -> Set
         report_definitions=_report_definitions(config["report_definitions"], at),
         fluent_reference=_fluent_reference(config, at),
         convergence=dict(config["convergence"]),
-        tables=_tables(config["tables"], at),
+        tables=_tables(config["tables"], config["model"]["max_mach"], at),
+        max_mach=float(config["model"]["max_mach"]),
     )
 
 
@@ -301,8 +303,10 @@ def _refuse_cg_from_nose(config: dict[str, Any], at: Where) -> None:
     )
 
 
-def _tables(tables: dict[str, dict[str, float]], at: Where) -> dict[str, dict[str, float]]:
-    """The lookup-table grid, checked: whole numbers of steps, Mach below 1, at most
+def _tables(
+    tables: dict[str, dict[str, float]], max_mach: float, at: Where
+) -> dict[str, dict[str, float]]:
+    """The lookup-table grid, checked: whole numbers of steps, Mach in [0, model.max_mach], at most
     :data:`MAX_TABLE_CELLS` cells."""
     counts = {}
     for name, axis in tables.items():
@@ -310,9 +314,11 @@ def _tables(tables: dict[str, dict[str, float]], at: Where) -> dict[str, dict[st
             counts[name] = grid_points(axis["min"], axis["max"], axis["step"], at(f"tables.{name}"))
         except ValueError as e:
             raise ConfigError(str(e)) from e
-    if tables["mach"]["max"] >= 1 or tables["mach"]["min"] < 0:
+    if tables["mach"]["max"] > max_mach or tables["mach"]["min"] < 0:
         raise ConfigError(
-            f"{at('tables.mach')}: the grid must lie in [0, 1): the model is subsonic"
+            f"{at('tables.mach')}: the grid ({tables['mach']['min']:g} to "
+            f"{tables['mach']['max']:g}) must lie in [0, model.max_mach = {max_mach:g}]: lower "
+            "tables.mach.max, or raise model.max_mach (below 1: the model is subsonic)"
         )
     cells = counts["mach"] * counts["alpha_deg"]
     if cells > MAX_TABLE_CELLS:

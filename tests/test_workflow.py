@@ -9,6 +9,8 @@ from __future__ import annotations
 import json
 import re
 import shutil
+import struct
+from decimal import Decimal
 from importlib import metadata
 from pathlib import Path
 
@@ -20,7 +22,6 @@ from conftest import ROOT, copy_workflow, snakemake
 PRODUCTS = sorted(
     p.relative_to(ROOT / "fits").as_posix() for p in (ROOT / "fits").rglob("*") if p.is_file()
 )
-DATA_PRODUCTS = [p for p in PRODUCTS if not p.startswith("figures/")]
 
 
 def _planned_jobs(directory: Path) -> list[str]:
@@ -63,23 +64,100 @@ def test_run_publishes_every_product(finished_run):
     } <= set(produced)
 
 
-def test_committed_fits_are_what_the_pipeline_produces(finished_run):
-    """fits/ in the repository is exactly the output of the pipeline on cfd_exports/.
-
-    Byte for byte when this machine has the library versions recorded in the committed
-    coefficients.json; otherwise the data products must agree to 1e-9 and figures are not
-    compared (their pixels depend on the matplotlib and FreeType versions).
-    """
+def _recorded_versions_installed() -> tuple[bool, dict[str, str]]:
+    """Whether this machine has the library versions recorded in the committed coefficients
+    file, and those versions."""
     recorded = json.loads((ROOT / "fits/coefficients.json").read_text())["provenance"]["packages"]
-    same_versions = all(metadata.version(p) == v for p, v in recorded.items())
-    for product in PRODUCTS if same_versions else DATA_PRODUCTS:
-        committed, produced = ROOT / "fits" / product, finished_run / "fits" / product
-        if same_versions:
-            assert committed.read_bytes() == produced.read_bytes(), product
-        elif product.endswith(".csv") and product != "regression_table.csv":
-            pd.testing.assert_frame_equal(pd.read_csv(committed), pd.read_csv(produced), rtol=1e-9)
+    return all(metadata.version(p) == v for p, v in recorded.items()), recorded
+
+
+def test_committed_fits_are_what_the_pipeline_produces(finished_run):
+    """fits/ in the repository is byte for byte the output of the pipeline on cfd_exports/,
+    when this machine has the library versions recorded in the committed coefficients.json
+    (other versions: see the test below)."""
+    same_versions, recorded = _recorded_versions_installed()
     if not same_versions:
-        pytest.skip(f"library versions differ from the committed run's {recorded}")
+        pytest.skip(f"bytes not compared: library versions differ from the committed {recorded}")
+    for product in PRODUCTS:
+        committed, produced = ROOT / "fits" / product, finished_run / "fits" / product
+        assert committed.read_bytes() == produced.read_bytes(), product
+
+
+#: Tolerances between library versions. lmfit's leastsq stops when the change of the scaled
+#: parameter vector is below scipy's default xtol (1.49e-8) of its norm, so a parameter much
+#: smaller than the others moves more (C_M's B: 7e-8 relative between NumPy 2.4 and 2.5), and
+#: a correlation or covariance that is zero by the data's symmetry is noise (3e-9 and -8e-10).
+VERSIONS_RTOL = 1e-6
+VERSIONS_ATOL = 1e-8
+_NUMBER = re.compile(r"[-+]?(?:\d+\.\d*|\.\d+|\d+)(?:[eE][-+]?\d+)?")
+
+
+def _numbers_agree(committed: float, produced: float, printed_unit: float = 0.0) -> bool:
+    """Equal to :data:`VERSIONS_RTOL`, or within one unit of the last printed digit."""
+    tolerance = max(VERSIONS_RTOL * abs(committed), VERSIONS_ATOL, printed_unit)
+    return abs(committed - produced) <= tolerance
+
+
+def _assert_texts_agree(committed: str, produced: str, product: str) -> None:
+    """The texts are equal but for their numbers, which agree (:func:`_numbers_agree`)."""
+    assert _NUMBER.split(committed) == _NUMBER.split(produced), f"{product}: text differs"
+    for index, (old, new) in enumerate(
+        zip(_NUMBER.findall(committed), _NUMBER.findall(produced), strict=True)
+    ):
+        exact = not any(c in old for c in ".eE")  # integers: counts, versions, indices
+        unit = 0.0 if exact else 10.0 ** Decimal(old).as_tuple().exponent
+        assert old == new if exact else _numbers_agree(float(old), float(new), unit), (
+            f"{product}: number {index} is {new}, committed {old}"
+        )
+
+
+def _assert_documents_agree(committed, produced, where: str) -> None:
+    """Two JSON documents are equal but for their floats, which agree to the tolerance."""
+    if isinstance(committed, dict):
+        assert committed.keys() == produced.keys(), where
+        for key in committed:
+            _assert_documents_agree(committed[key], produced[key], f"{where}.{key}")
+    elif isinstance(committed, list):
+        assert len(committed) == len(produced), where
+        for index, (old, new) in enumerate(zip(committed, produced, strict=True)):
+            _assert_documents_agree(old, new, f"{where}[{index}]")
+    elif isinstance(committed, float):
+        assert _numbers_agree(committed, produced), f"{where}: {produced}, committed {committed}"
+    else:
+        assert committed == produced, where
+
+
+def _png_size(path: Path) -> tuple[int, int]:
+    """Width and height of a PNG from its IHDR chunk."""
+    return struct.unpack(">II", path.read_bytes()[16:24])
+
+
+def test_committed_fits_agree_with_the_pipeline_whatever_the_library_versions(finished_run):
+    """With any library versions (a newer Python gets newer NumPy and SciPy wheels), fits/
+    holds what the pipeline produces: the same files, texts equal but for numbers agreeing to
+    the fit's tolerance (tables read with their # header lines), the coefficients file equal
+    but for its floats and the recorded versions, and figures of the same size to 2 % (their
+    pixels depend on the matplotlib and FreeType versions)."""
+    produced_files = sorted(
+        p.relative_to(finished_run / "fits").as_posix()
+        for p in (finished_run / "fits").rglob("*")
+        if p.is_file()
+    )
+    assert produced_files == PRODUCTS
+    for product in PRODUCTS:
+        committed, produced = ROOT / "fits" / product, finished_run / "fits" / product
+        if product == "coefficients.json":
+            old, new = (json.loads(p.read_text()) for p in (committed, produced))
+            for document in (old, new):
+                del document["provenance"]["packages"]
+            _assert_documents_agree(old, new, product)
+        elif product.endswith(".png"):
+            for old, new in zip(_png_size(committed), _png_size(produced), strict=True):
+                assert abs(new - old) <= 0.02 * old, f"{product}: {new} px, committed {old}"
+        elif product.endswith(".pdf"):
+            assert produced.read_bytes().startswith(b"%PDF-"), product
+        else:
+            _assert_texts_agree(committed.read_text(), produced.read_text(), product)
 
 
 def test_nothing_to_do_after_a_run(finished_run):

@@ -13,7 +13,7 @@ import pytest
 from conftest import ROOT
 from tvcaero import AeroModel
 from tvcaero.config import grid_axis
-from tvcaero.export.lookup import GRID_FILES, LONG_FILE, bilinear
+from tvcaero.export.lookup import GRID_FILES, LONG_FILE, bilinear, write_tables
 
 TABLES = ROOT / "fits" / "tables"
 MODEL = AeroModel.from_json(ROOT / "fits" / "coefficients.json")
@@ -94,3 +94,24 @@ def test_grid_axis_rejects_uneven_steps():
     np.testing.assert_allclose(grid_axis(0.2, 0.7, 0.05, "mach"), np.linspace(0.2, 0.7, 11))
     with pytest.raises(ValueError, match="whole number of steps"):
         grid_axis(0.2, 0.7, 0.3, "mach")
+
+
+def test_header_numbers_are_as_configured_or_rounded(tmp_path):
+    """The # header gives the reference quantities as config.yaml wrote them and their SI
+    values rounded (0.5 ft^2 = 0.5 * 0.3048^2 m^2 exactly), never a float's long repr such as
+    0.046451519999999996 (issue 10)."""
+    grid = {
+        "alpha_deg": {"min": 0, "max": 5, "step": 2.5},
+        "mach": {"min": 0.2, "max": 0.7, "step": 0.25},
+    }
+    written = write_tables(ROOT / "fits" / "coefficients.json", grid, tmp_path)
+    for path in written:
+        header = [line for line in path.read_text().splitlines() if line.startswith("#")]
+        reference = next(line for line in header if line.startswith("# reference:"))
+        assert reference == (
+            "# reference: S_ref = 0.5 ft^2 (0.04645152 m^2), d = 0.5 ft (0.1524 m), "
+            "moment centre [5 ft, 0 ft, 0 ft] ([1.524, 0, 0] m) (export frame), "
+            "1.524 m aft of the nose tip"
+        ), path.name
+        digits = [n.replace(".", "").lstrip("0") for n in re.findall(r"\d+\.\d+", " ".join(header))]
+        assert max(map(len, digits)) <= 7, (path.name, digits)  # significant digits

@@ -76,9 +76,10 @@ def _header(model: AeroModel, source, mach, alpha, grid, fine) -> list[str]:
         f"source: {Path(source).name} (tvcaero; schema {model.document['schema_version']})",
         f"Mach: {mach[0]:g} to {mach[-1]:g} step {grid['mach']['step']:g}; "
         f"alpha [deg]: {alpha[0]:g} to {alpha[-1]:g} step {grid['alpha_deg']['step']:g}",
-        f"reference: S_ref = {reference['area']['value']!r} m^2, d = "
-        f"{reference['length']['value']!r} m, moment centre {reference['moment_center']['value']}"
-        f" m (export frame), {model.cg_from_nose!r} m aft of the nose tip",
+        f"reference: S_ref = {_as_configured(reference['area'])}, "
+        f"d = {_as_configured(reference['length'])}, "
+        f"moment centre {_as_configured(reference['moment_center'])} (export frame), "
+        f"{model.cg_from_nose:.7g} m aft of the nose tip",
         "negative alpha by the rocket's symmetry: CL and CM odd, CD even",
         f"fitted range: |alpha| <= {validity['alpha_deg']['max']:g} deg, "
         f"{validity['mach']['min']:g} <= Mach <= {validity['mach']['max']:g}; cells outside "
@@ -86,6 +87,18 @@ def _header(model: AeroModel, source, mach, alpha, grid, fine) -> list[str]:
         "extrapolation policy: interpolate linearly inside the table; outside it hold the edge "
         "values (clamp, as JSBSim tables do); never use it at Mach >= 1 (the model is subsonic)",
     ]
+
+
+def _as_configured(quantity: dict[str, Any]) -> str:
+    """A reference quantity of the coefficients file as the config wrote it, with its SI value
+    to 7 significant digits (``0.5 ft^2 (0.04645152 m^2)``); the file keeps full precision."""
+    configured, value = quantity["as_configured"], quantity["value"]
+    if isinstance(value, list):
+        configured = f"[{', '.join(configured)}]"
+        value_text = f"[{', '.join(f'{v:.7g}' for v in value)}]"
+    else:
+        value_text = f"{value:.7g}"
+    return f"{configured} ({value_text} {quantity['unit']})"
 
 
 def _grid_csv(name: str, header: list[str], mach, alpha, table, error: float) -> str:

@@ -1,8 +1,10 @@
 """The paper's Figures 5–8 from the coefficients document and the per-case table.
 
 Each figure is drawn from the fitted models as consumers read them (``coefficients.json``)
-with the CFD cases as markers, and saved as PNG and PDF without dates or software stamps, so
-the same inputs give the same bytes.
+with the CFD cases as markers, and saved as PNG and PDF (TrueType fonts embedded, set in
+``tvcaero.mplstyle``) without dates or software stamps, so the same inputs give the same bytes.
+Legends sit outside the axes, so no data can fall under them, and every α or Mach series has a
+colour and marker fixed by its value (:func:`series_style`).
 """
 
 from __future__ import annotations
@@ -21,6 +23,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
+from matplotlib.legend_handler import HandlerTuple
 
 from .files import write_atomic
 from .fitting import evaluate
@@ -136,29 +139,66 @@ def _drawings(
     }
 
 
+#: Colours of the α and Mach series: Paul Tol's "muted" scheme without its three pale colours,
+#: and his "bright" blue (P. Tol, *Colour schemes*, SRON/EPS/TN/09-002, 2021). Each has a
+#: contrast ratio of at least 3:1 against the white background, the minimum of WCAG 2.1 for
+#: graphical objects (Success Criterion 1.4.11).
+SERIES_COLORS = ("#332288", "#117733", "#CC6677", "#882255", "#999933", "#AA4499", "#4477AA")
+#: Markers of the series; 5 and 7 are coprime, so a colour and marker pair repeats only every
+#: 35 steps of :func:`series_style`.
+SERIES_MARKERS = ("o", "s", "^", "D", "v")
+MACH_STEP = 0.025
+ALPHA_STEP = 0.25  # deg
+
+
+def series_style(value: float, step: float) -> tuple[str, str]:
+    """The colour and marker of the series at `value` (an α with :data:`ALPHA_STEP`, a Mach
+    number with :data:`MACH_STEP`), fixed by the value alone, so that a series keeps its look
+    when cases at other values are added: step k = round(value/step) takes colour k mod 7 and
+    marker k mod 5, so neighbouring steps differ in both."""
+    k = round(value / step)
+    return SERIES_COLORS[k % len(SERIES_COLORS)], SERIES_MARKERS[k % len(SERIES_MARKERS)]
+
+
+def _legend_outside(axes, entries: list[tuple[Any, str]], title: str | None = None) -> None:
+    """The legend of `entries` (handle, label) right of the axes, where no data can be under
+    it; a tuple handle draws its artists on top of each other (line and markers)."""
+    handles, labels = zip(*entries, strict=True)
+    axes.legend(
+        handles,
+        labels,
+        title=title,
+        loc="upper left",
+        bbox_to_anchor=(1.02, 1.0),
+        borderaxespad=0.0,
+        fontsize=8,
+        title_fontsize=8,
+        alignment="left",
+        handler_map={tuple: HandlerTuple(ndivide=1)},
+    )
+
+
 def _versus_mach(name: str, values: dict, cases: pd.DataFrame, mach_range) -> plt.Figure:
     """Figs 5 and 6: the model against Mach at every non-zero α of the cases, with the CFD."""
     figure, axes = plt.subplots()
     mach = np.linspace(*mach_range, 200)
     alphas = _at_most(sorted(a for a in cases["alpha_deg"].unique() if a != 0), 6)
-    colors = plt.cm.viridis(np.linspace(0.0, 0.8, max(len(alphas), 1)))
-    for alpha, color in zip(alphas, colors, strict=False):
-        axes.plot(
-            mach,
-            evaluate(MODELS[name], values, alpha, mach),
-            color=color,
-            label=rf"model, $\alpha$ = {alpha:g}°",
-        )
+    entries = []
+    for alpha in alphas:
+        color, marker = series_style(alpha, ALPHA_STEP)
+        (line,) = axes.plot(mach, evaluate(MODELS[name], values, alpha, mach), color=color)
         at_alpha = cases[cases["alpha_deg"] == alpha]
-        axes.plot(
+        (points,) = axes.plot(
             at_alpha["mach"],
             at_alpha[name],
-            "o",
+            marker,
             color=color,
             mfc="none",
+            linestyle="none",
             label=rf"CFD, $\alpha$ = {alpha:g}°",
         )
-    _mark_unconverged(axes, cases[cases["alpha_deg"] != 0], "mach", name)
+        entries.append(((line, points), rf"$\alpha$ = {alpha:g}°"))
+    entries += _mark_unconverged(axes, cases[cases["alpha_deg"] != 0], "mach", name)
     axes.set_xlabel(_MACH_LABEL)
     axes.set_ylabel(_LABELS[name])
     what = "Lift" if name == "CL" else "Pitching-moment"
@@ -166,7 +206,7 @@ def _versus_mach(name: str, values: dict, cases: pd.DataFrame, mach_range) -> pl
         f"{what} coefficient against Mach number: model ({MODELS[name].equation}) and CFD",
         fontsize=9,
     )
-    axes.legend(ncols=2, fontsize=8)
+    _legend_outside(axes, entries, title="model: lines\nCFD: markers")
     return figure
 
 
@@ -174,30 +214,29 @@ def _drag_versus_alpha(values: dict, cases: pd.DataFrame, alpha_range) -> plt.Fi
     """Fig 7: C_D against α (the model has no Mach term), with the CFD at every Mach."""
     figure, axes = plt.subplots()
     alpha = np.linspace(*alpha_range, 100)
-    axes.plot(
-        alpha, evaluate(MODELS["CD"], values, alpha, 0.0), color="black", label="model (all Mach)"
-    )
-    machs = _at_most(sorted(cases["mach"].unique()), 8)
-    markers = "osD^v<>ph*"
-    colors = plt.cm.viridis(np.linspace(0.0, 0.9, len(machs)))
-    for index, (mach, color) in enumerate(zip(machs, colors, strict=True)):
+    (model,) = axes.plot(alpha, evaluate(MODELS["CD"], values, alpha, 0.0), color="black")
+    entries = [(model, "model (all Mach)")]
+    for mach in _at_most(sorted(cases["mach"].unique()), 8):
+        color, marker = series_style(mach, MACH_STEP)
         at_mach = cases[cases["mach"] == mach]
-        axes.plot(
+        (points,) = axes.plot(
             at_mach["alpha_deg"],
             at_mach["CD"],
-            markers[index % len(markers)],
+            marker,
             color=color,
             mfc="none",
+            linestyle="none",
             label=f"CFD, M = {mach:g}",
         )
-    _mark_unconverged(axes, cases, "alpha_deg", "CD")
+        entries.append((points, points.get_label()))
+    entries += _mark_unconverged(axes, cases, "alpha_deg", "CD")
     axes.set_xlabel(_ALPHA_LABEL)
     axes.set_ylabel(_LABELS["CD"])
     axes.set_title(
         f"Drag coefficient against angle of attack: model ({MODELS['CD'].equation}) and CFD",
         fontsize=9,
     )
-    axes.legend(ncols=2, fontsize=8)
+    _legend_outside(axes, entries)
     return figure
 
 
@@ -209,13 +248,14 @@ def _at_most(values: list, count: int) -> list:
     return [values[round(i)] for i in np.linspace(0, len(values) - 1, count)]
 
 
-def _mark_unconverged(axes, cases: pd.DataFrame, x: str, y: str) -> None:
-    """Cross out the cases kept although they failed the convergence check."""
+def _mark_unconverged(axes, cases: pd.DataFrame, x: str, y: str) -> list[tuple[Any, str]]:
+    """Cross out the cases kept although they failed the convergence check; the legend entry
+    of the crosses, if there are any."""
     flagged = cases[~cases["converged"]]
-    if len(flagged):
-        axes.plot(
-            flagged[x], flagged[y], "x", color="tab:red", markersize=9, label="not converged (kept)"
-        )
+    if not len(flagged):
+        return []
+    (crosses,) = axes.plot(flagged[x], flagged[y], "x", color="tab:red", markersize=9)
+    return [(crosses, "not converged (kept)")]
 
 
 #: The convergence figure shows at most this many cases, those with the largest drifts.
@@ -267,7 +307,7 @@ def _convergence(
         drift_axes.set_xscale("log")
         drift_axes.tick_params(axis="y", labelsize=6)
         drift_axes.invert_yaxis()
-        drift_axes.legend(fontsize=8)
+        drift_axes.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0)
     else:
         for axes in (history_axes, drift_axes):
             axes.text(
@@ -289,26 +329,50 @@ def _convergence(
 
 
 def _surfaces(params: dict, cases: pd.DataFrame, mach_range, alpha_range) -> plt.Figure:
-    """Fig 8: C_L and C_M over Mach × α, with the CFD cases as points."""
+    """Fig 8: C_L and C_M over Mach × α, with the CFD cases as points.
+
+    mplot3d sorts whole artists by their mean depth, not points against the surface, so the
+    points came out in front of one surface and behind the other (blended into it). Seen from
+    above, as here, the surface hides nothing but points below it: the points are drawn after
+    the surface, always on top, filled where the CFD value is at or above the model and open
+    where it is below (the one place a reader must imagine them hidden)."""
     figure = plt.figure(figsize=(11.0, 4.6))
     mach, alpha = np.meshgrid(np.linspace(*mach_range, 41), np.linspace(*alpha_range, 41))
+    handles = {}
     for index, name in enumerate(("CL", "CM")):
-        axes = figure.add_subplot(1, 2, index + 1, projection="3d")
-        surface = evaluate(MODELS[name], params[name], alpha, mach)
+        axes = figure.add_subplot(1, 2, index + 1, projection="3d", computed_zorder=False)
         axes.plot_surface(
             mach,
             alpha,
-            surface,
+            evaluate(MODELS[name], params[name], alpha, mach),
             cmap="viridis",
             alpha=0.85,
             linewidth=0,
             antialiased=True,
             rstride=2,
             cstride=2,
+            zorder=1,
         )
+        model = evaluate(MODELS[name], params[name], cases["alpha_deg"], cases["mach"])
+        above = cases[name] >= model
+        for label, where, face in (
+            ("CFD at or above the model", above, "black"),
+            ("CFD below the model", ~above, "white"),
+        ):
+            handles[label] = axes.scatter(
+                cases.loc[where, "mach"],
+                cases.loc[where, "alpha_deg"],
+                cases.loc[where, name],
+                facecolor=face,
+                edgecolor="black",
+                linewidths=0.8,
+                s=16,
+                depthshade=False,
+                zorder=3,
+            )
         flagged = cases[~cases["converged"]]
         if len(flagged):
-            axes.scatter(
+            handles["not converged (kept)"] = axes.scatter(
                 flagged["mach"],
                 flagged["alpha_deg"],
                 flagged[name],
@@ -316,17 +380,8 @@ def _surfaces(params: dict, cases: pd.DataFrame, mach_range, alpha_range) -> plt
                 marker="x",
                 s=40,
                 depthshade=False,
-                label="not converged (kept)",
+                zorder=4,
             )
-        axes.scatter(
-            cases["mach"],
-            cases["alpha_deg"],
-            cases[name],
-            color="black",
-            s=12,
-            depthshade=False,
-            label="CFD",
-        )
         axes.set_xlabel(_MACH_LABEL, fontsize=8)
         axes.set_ylabel(_ALPHA_LABEL, fontsize=8)
         axes.set_zlabel(_LABELS[name].replace(" (restoring +)", ""), fontsize=8)
@@ -334,5 +389,12 @@ def _surfaces(params: dict, cases: pd.DataFrame, mach_range, alpha_range) -> plt
             f"{_LABELS[name].split(' $')[0]} model ({MODELS[name].equation})", fontsize=9
         )
         axes.view_init(elev=22, azim=-130)
-        axes.legend(loc="upper left", fontsize=8)
+    figure.legend(
+        handles.values(),
+        handles.keys(),
+        loc="upper center",
+        bbox_to_anchor=(0.5, 0.02),
+        ncols=len(handles),
+        fontsize=8,
+    )
     return figure

@@ -95,13 +95,13 @@ def test_regression_rows(document):
 
 
 def test_csv(document):
-    """CSV: a header row then one row per line of Table 2."""
+    """CSV: a header row then one row per line of Table 2; no such term: an empty field."""
     expected = (
         "Coefficient,CL,CD,CM\n"
         "A,0.33592,0.01383,0.21441\n"
         "B,2.7509,0.14023,0.57737\n"
-        "C,-,-,0.00030\n"
-        "D,-,-,-0.03344\n"
+        "C,,,0.00030\n"
+        "D,,,-0.03344\n"
         "MRE (%),0.801,1.384,0.758\n"
         "Max. RE (%),1.423,2.180,1.416\n"
         "Points in MRE,12,18,12\n"

@@ -291,6 +291,13 @@ def test_report_builds(run_copy):
     assert result.returncode == 0, result.stderr[-3000:]
     html = (directory / "report.html").read_text()
     assert "fig5_lift_vs_mach.png" in html and "coefficients.json" in html
+    # the regression table and the case table are shown inline, cell by cell, not only as
+    # downloads (issue 10)
+    for table in ("regression_table.csv", "cases.csv"):
+        rows = (directory / "fits" / table).read_text().splitlines()[1:]
+        cells = [cell for row in rows for cell in row.split(",")]
+        missing = [cell for cell in cells if cell and f"<td>{cell}</td>" not in html]
+        assert not missing, (table, missing[:5])
 
 
 def test_lint_reports_only_the_conda_notice(tmp_path):

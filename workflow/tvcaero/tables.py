@@ -56,10 +56,13 @@ def _note(document: dict[str, Any]) -> str:
 
 
 def to_csv(document: dict[str, Any]) -> str:
+    """The table as CSV; a term a model does not have is an empty field (a missing value to
+    CSV readers, and an empty cell where the HTML report shows the table)."""
     buffer = io.StringIO()
     writer = csv.writer(buffer, lineterminator="\n")
     writer.writerow(["Coefficient", *COLUMNS])
-    writer.writerows([label, *cells] for label, cells in regression_rows(document))
+    rows = regression_rows(document)
+    writer.writerows([label, *("" if c == "-" else c for c in cells)] for label, cells in rows)
     return buffer.getvalue()
 
 

@@ -3,14 +3,15 @@
     python examples/fly_rocketpy.py [output.png] [--coefficients fits/coefficients.json]
                                     [--wind 0]
 
-Needs the optional extra: ``pip install -e '.[rocketpy]'``. The vehicle is
-``examples/data/vehicle.yaml`` with the made-up motor ``examples/data/thrust_curve.csv`` (see
-``examples/data/README.md``); its only aerodynamics is the tvcaero surface
-(:mod:`tvcaero.export.rocketpy`), placed at the centre of dry mass; RocketPy's own drag curves
-are zero. The atmosphere is the ICAO standard atmosphere the model uses, with an optional
-constant wind from the west. The flight ends at apogee. The plot (altitude and Mach number
-against time) is written with matplotlib's Agg backend and no time stamp, so the same inputs
-give the same file.
+Needs the optional extra: ``pip install -e '.[rocketpy]'`` (without it, the script says so).
+The vehicle is ``examples/data/vehicle.yaml`` with the made-up motor
+``examples/data/thrust_curve.csv`` (see ``examples/data/README.md``); its only aerodynamics is
+the tvcaero surface (:mod:`tvcaero.export.rocketpy`), placed at the centre of dry mass;
+RocketPy's own drag curves are zero. The atmosphere is the ICAO standard atmosphere the model
+uses, with an optional constant wind from the west. The flight ends at apogee. The plot
+(altitude, Mach number and angle of attack against time, with the stretches outside the
+model's fitted range marked) is written with matplotlib's Agg backend and no time stamp, so
+the same inputs give the same file.
 """
 
 from __future__ import annotations
@@ -110,9 +111,25 @@ def fly(rocket, environment, vehicle: dict[str, Any], **options):
     )
 
 
-def plot_trajectory(flight, path: Path, mach_range: tuple[float, float] | None = None) -> None:
-    """Altitude above the pad and Mach number against time, on two panels, as a PNG;
-    `mach_range` (the model's fitted range) is shaded."""
+def outside_intervals(time, mach, alpha_deg, validity: dict) -> list[tuple[float, float]]:
+    """The (start, end) times [s] of the stretches where the flight is outside the model's
+    fitted range (`validity` of the coefficients file: Mach below its min or above its max,
+    or |α| above its max): there the model is extrapolated."""
+    import numpy as np
+
+    outside = (
+        (mach < validity["mach"]["min"])
+        | (mach > validity["mach"]["max"])
+        | (np.abs(alpha_deg) > validity["alpha_deg"]["max"])
+    )
+    edges = np.flatnonzero(np.diff(np.concatenate([[False], outside, [False]]).astype(int)))
+    return [(float(time[a]), float(time[min(b, len(time) - 1)])) for a, b in edges.reshape(-1, 2)]
+
+
+def plot_trajectory(flight, path: Path, validity: dict | None = None) -> None:
+    """Altitude above the pad, Mach number and angle of attack against time, as a PNG; with
+    `validity` (the coefficients file's fitted range) the fitted Mach and α bands are shaded
+    and the stretches where the flight leaves them are marked in red on every panel."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -120,31 +137,59 @@ def plot_trajectory(flight, path: Path, mach_range: tuple[float, float] | None =
     import numpy as np
 
     time = np.asarray(flight.time, dtype=float)
-    altitude = np.asarray(flight.z(time), dtype=float) - flight.env.elevation
-    mach = np.asarray(flight.mach_number(time), dtype=float)
-    burnout = flight.rocket.motor.burn_out_time
-    fig, (top, bottom) = plt.subplots(2, 1, sharex=True, figsize=(7.0, 6.0), layout="constrained")
-    top.plot(time, altitude, color="C0")
-    top.set_ylabel("Altitude above the pad (m)")
-    top.set_title(
+    series = {
+        "altitude": np.asarray(flight.z(time), dtype=float) - flight.env.elevation,
+        "mach": np.asarray(flight.mach_number(time), dtype=float),
+        "alpha": np.asarray(flight.angle_of_attack(time), dtype=float),
+    }
+    # at rest on the pad the flow has no direction (RocketPy reports 90°): α from rail exit
+    series["alpha"][time < flight.out_of_rail_time] = np.nan
+    title = (
         "RocketPy with tvcaero aerodynamics\n"
         f"apogee {flight.apogee - flight.env.elevation:.0f} m at {flight.apogee_time:.1f} s, "
-        f"max Mach {flight.max_mach_number:.3f}",
-        fontsize=11,
+        f"max Mach {flight.max_mach_number:.3f}"
     )
-    bottom.plot(time, mach, color="C1")
-    if mach_range is not None:
-        bottom.axhspan(*mach_range, color="C1", alpha=0.08, label="fitted Mach range")
-        bottom.legend(loc="upper right", frameon=False)
-    bottom.set_ylabel("Mach number")
+    figure = draw_trajectory(time, series, flight.rocket.motor.burn_out_time, title, validity)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    figure.savefig(path, dpi=120, metadata={"Software": None})
+    plt.close(figure)
+
+
+def draw_trajectory(time, series: dict, burnout: float, title: str, validity: dict | None):
+    """The figure of :func:`plot_trajectory` from the sampled `series` (``altitude`` [m],
+    ``mach``, ``alpha`` [deg, NaN where undefined] at `time` [s])."""
+    import matplotlib.pyplot as plt
+
+    figure, (top, middle, bottom) = plt.subplots(
+        3, 1, sharex=True, figsize=(7.0, 7.5), layout="constrained"
+    )
+    top.plot(time, series["altitude"], color="C0")
+    top.set_ylabel("Altitude above the pad (m)")
+    top.set_title(title, fontsize=11)
+    middle.plot(time, series["mach"], color="C1")
+    middle.set_ylabel("Mach number")
+    bottom.plot(time, series["alpha"], color="C2")
+    bottom.set_ylabel("Angle of attack α (deg)")
     bottom.set_xlabel("Time (s)")
-    for axis in (top, bottom):
+    if validity is not None:
+        middle.axhspan(validity["mach"]["min"], validity["mach"]["max"], color="C1", alpha=0.1)
+        bottom.axhspan(0.0, validity["alpha_deg"]["max"], color="C2", alpha=0.1)
+        spans = outside_intervals(time, series["mach"], series["alpha"], validity)
+        for axis in (top, middle, bottom):
+            for start, end in spans:
+                axis.axvspan(start, end, color="tab:red", alpha=0.12, linewidth=0)
+        handles = [
+            plt.Rectangle((0, 0), 1, 1, color="C1", alpha=0.1),
+            plt.Rectangle((0, 0), 1, 1, color="C2", alpha=0.1),
+            plt.Rectangle((0, 0), 1, 1, color="tab:red", alpha=0.12),
+        ]
+        labels = ["fitted Mach range", "fitted α range", "outside it: model extrapolated"]
+        figure.legend(handles, labels, loc="outside lower center", ncols=3, frameon=False)
+    for axis in (top, middle, bottom):
         axis.axvline(burnout, color="0.5", linestyle="--", linewidth=0.8)
         axis.grid(True, linewidth=0.4)
     top.annotate("burnout", (burnout, 0.0), xytext=(4, 4), textcoords="offset points")
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=120, metadata={"Software": None})
-    plt.close(fig)
+    return figure
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -160,6 +205,15 @@ def main(argv: list[str] | None = None) -> int:
     from tvcaero.model import ExtrapolationWarning
 
     try:
+        import rocketpy  # noqa: F401
+    except ImportError as error:
+        print(
+            f"error: this example needs RocketPy ({error}); install the optional extra with\n"
+            f"    pip install -e '.[rocketpy]'",
+            file=sys.stderr,
+        )
+        return 1
+    try:
         vehicle = load_vehicle()
         rocket, surface = build_rocket(vehicle, args.coefficients)
         with warnings.catch_warnings(record=True) as caught:
@@ -170,8 +224,7 @@ def main(argv: list[str] | None = None) -> int:
         return 1
     for message in sorted({str(w.message) for w in caught if w.category is ExtrapolationWarning}):
         print(f"note: {message}")
-    validity = surface.model.document["validity"]["mach"]
-    plot_trajectory(flight, args.output, (validity["min"], validity["max"]))
+    plot_trajectory(flight, args.output, surface.model.document["validity"])
     print(
         f"apogee {flight.apogee - flight.env.elevation:.1f} m above the pad at "
         f"{flight.apogee_time:.2f} s; max Mach {flight.max_mach_number:.4f} at "

@@ -148,9 +148,8 @@ def test_config_max_mach_must_be_below_one(limit):
 
 
 def test_header_numbers_are_as_configured_or_rounded(tmp_path):
-    """The # header gives the reference quantities as config.yaml wrote them and their SI
-    values rounded (0.5 ft^2 = 0.5 * 0.3048^2 m^2 exactly), never a float's long repr such as
-    0.046451519999999996 (issue 10)."""
+    """The # header gives the reference quantities in SI, rounded (0.5 ft^2 = 0.5 * 0.3048^2
+    m^2 exactly), never a float's long repr such as 0.046451519999999996 (issue 10)."""
     grid = {
         "alpha_deg": {"min": 0, "max": 5, "step": 2.5},
         "mach": {"min": 0.2, "max": 0.7, "step": 0.25},
@@ -160,8 +159,8 @@ def test_header_numbers_are_as_configured_or_rounded(tmp_path):
         header = [line for line in path.read_text().splitlines() if line.startswith("#")]
         reference = next(line for line in header if line.startswith("# reference:"))
         assert reference == (
-            "# reference: S_ref = 0.5 ft^2 (0.04645152 m^2), d = 0.5 ft (0.1524 m), "
-            "moment centre [5 ft, 0 ft, 0 ft] ([1.524, 0, 0] m) (export frame), "
+            "# reference: S_ref = 0.04645152 m^2, d = 0.1524 m, "
+            "moment centre [1.524, 0, 0] m (export frame), "
             "1.524 m aft of the nose tip"
         ), path.name
         digits = [n.replace(".", "").lstrip("0") for n in re.findall(r"\d+\.\d+", " ".join(header))]

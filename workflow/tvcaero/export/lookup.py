@@ -89,9 +89,9 @@ def _header(model: AeroModel, source, mach, alpha, grid, fine) -> list[str]:
         f"source: {Path(source).name} (tvcaero; schema {model.document['schema_version']})",
         f"Mach: {mach[0]:g} to {mach[-1]:g} step {grid['mach']['step']:g}; "
         f"alpha [deg]: {alpha[0]:g} to {alpha[-1]:g} step {grid['alpha_deg']['step']:g}",
-        f"reference: S_ref = {_as_configured(reference['area'])}, "
-        f"d = {_as_configured(reference['length'])}, "
-        f"moment centre {_as_configured(reference['moment_center'])} (export frame), "
+        f"reference: S_ref = {_rounded(reference['area'])}, "
+        f"d = {_rounded(reference['length'])}, "
+        f"moment centre {_rounded(reference['moment_center'])} (export frame), "
         f"{model.cg_from_nose:.7g} m aft of the nose tip",
         "negative alpha by the rocket's symmetry: CL and CM odd, CD even",
         f"fitted range: |alpha| <= {validity['alpha_deg']['max']:g} deg, "
@@ -103,16 +103,13 @@ def _header(model: AeroModel, source, mach, alpha, grid, fine) -> list[str]:
     ]
 
 
-def _as_configured(quantity: dict[str, Any]) -> str:
-    """A reference quantity of the coefficients file as the config wrote it, with its SI value
-    to 7 significant digits (``0.5 ft^2 (0.04645152 m^2)``); the file keeps full precision."""
-    configured, value = quantity["as_configured"], quantity["value"]
+def _rounded(quantity: dict[str, Any]) -> str:
+    """A reference quantity of the coefficients file to 7 significant digits with its unit
+    (``0.04645152 m^2``, ``[1.524, 0, 0] m``); the file keeps full precision."""
+    value = quantity["value"]
     if isinstance(value, list):
-        configured = f"[{', '.join(configured)}]"
-        value_text = f"[{', '.join(f'{v:.7g}' for v in value)}]"
-    else:
-        value_text = f"{value:.7g}"
-    return f"{configured} ({value_text} {quantity['unit']})"
+        return f"[{', '.join(f'{v:.7g}' for v in value)}] {quantity['unit']}"
+    return f"{value:.7g} {quantity['unit']}"
 
 
 def _grid_csv(name: str, header: list[str], mach, alpha, table, error: float) -> str:

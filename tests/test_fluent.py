@@ -173,7 +173,7 @@ def assert_block(block: Block, expected: Expected) -> None:
 
 
 def strip_source(block: Block) -> Block:
-    return dataclasses.replace(block, path="", line=0)
+    return dataclasses.replace(block, path="", line=0, report=None)
 
 
 # ---------------------------------------------------------------------------------------------

@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from tvcaero.config import Frame, load_settings
@@ -523,7 +523,11 @@ rotated_problem = {
 def _check_rotated_problem(alpha, lift, drag, side, moment, angles, with_vector):
     """Orient the export frame by `angles`; F = D·u + L·l + Y·n (n the symmetry-plane normal)
     written as tables along u and l (as typed, to 6 digits), with or without the vector table,
-    plus the moment about a; the reduction must give back L, D and M."""
+    plus the moment about a; the reduction must give back L, D and M. At α ≠ 0 the lift has
+    the sign of α and stands out of the rounding and the side force, as a rocket's does (the
+    reduction refuses other lift directions: test_bad_exports.py)."""
+    scale = max(abs(lift), abs(drag), abs(side))
+    assume(alpha == 0 or (lift * alpha > 0 and abs(lift) > max(0.02 * abs(side), 1e-4 * scale)))
     rotation = _rotation(*angles)
     e_inf, e_lift = rotation @ X, rotation @ Z
     axis = np.cross(e_inf, e_lift)
@@ -540,7 +544,6 @@ def _check_rotated_problem(alpha, lift, drag, side, moment, angles, with_vector)
     frame = {"freestream": tuple(e_inf), "lift": tuple(e_lift)}
     result = reduce(blocks(*tables), alpha, frame=frame)
     # 6-digit direction vectors put up to ~1e-6·|F| into each projection
-    scale = max(abs(lift), abs(drag), abs(side))
     assert result.lift == pytest.approx(lift, abs=2e-5 * scale)
     assert result.drag == pytest.approx(drag, abs=2e-5 * scale)
     assert result.pitching_moment == pytest.approx(moment, abs=1e-7 * abs(moment) + 1e-12)

@@ -9,6 +9,7 @@ scaled by the reduced χ² (lmfit's default for unweighted data).
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import lmfit
@@ -20,6 +21,7 @@ from .models import MODELS, ModelSpec
 #: Grid of B for the start values; B + √(1 − M²) must stay positive, and √(1 − M²) > 0.7 for
 #: M ≤ 0.71, so the grid starts above −0.7.
 _B_GRID = np.linspace(-0.65, 20.0, 1000)
+_LISTED_CASES = 30  # cases named in a fit error
 
 
 @dataclass(frozen=True)
@@ -49,8 +51,9 @@ def evaluate(spec: ModelSpec, values: dict[str, float], alpha, mach):
     return spec.function(**{k: arguments[k] for k in spec.independent}, **values)
 
 
-def fit_coefficient(name: str, alpha, mach, data) -> FitResult:
-    """Fit model `name` ("CL", "CD" or "CM") to `data` at α [deg] and Mach."""
+def fit_coefficient(name: str, alpha, mach, data, files: Sequence[str] = ()) -> FitResult:
+    """Fit model `name` ("CL", "CD" or "CM") to `data` at α [deg] and Mach; `files` (the
+    cases' exports, in the same order) name the cases in errors."""
     spec = MODELS[name]
     alpha, mach, data = (np.asarray(x, float) for x in (alpha, mach, data))
     if len(data) < len(spec.parameters) + 1:
@@ -62,9 +65,12 @@ def fit_coefficient(name: str, alpha, mach, data) -> FitResult:
     kwargs = {k: independent[k] for k in spec.independent}
     model = lmfit.Model(spec.function, independent_vars=list(spec.independent))
     params = model.make_params(**_start_values(spec, alpha, mach, data))
-    result = model.fit(data, params, method="leastsq", **kwargs)
+    try:
+        result = model.fit(data, params, method="leastsq", **kwargs)
+    except ValueError as e:  # lmfit aborts on NaN from the model
+        raise _fit_failed(name, str(e), alpha, mach, data, files) from e
     if not result.success:
-        raise FitError(f"{name}: the least-squares fit did not converge: {result.message}")
+        raise _fit_failed(name, result.message, alpha, mach, data, files)
     values = {p: float(result.params[p].value) for p in spec.parameters}
     return FitResult(
         name=name,
@@ -76,6 +82,23 @@ def fit_coefficient(name: str, alpha, mach, data) -> FitResult:
         **_errors(spec, evaluate(spec, values, alpha, mach), alpha, data),
         nfev=int(result.nfev),
         method="leastsq",
+    )
+
+
+def _fit_failed(name: str, message: str, alpha, mach, data, files: Sequence[str]) -> FitError:
+    """The error for a fit lmfit could not finish: the coefficient, its cases, what to check."""
+    cases = [
+        f"{file} (α = {a:g}°, M = {m:g}, {name} = {v:.6g})"
+        for file, a, m, v in zip(list(files) or ["?"] * len(data), alpha, mach, data, strict=True)
+    ]
+    more = len(cases) - _LISTED_CASES
+    listed = "; ".join(cases[:_LISTED_CASES]) + (f"; and {more} more" if more > 0 else "")
+    return FitError(
+        f"{name}: the least-squares fit to {len(data)} cases failed ({message}); the cases: "
+        f"{listed}. Such values do not follow the model: check that each "
+        "export is of the α and Mach its manifest row says, and that exports.frame is the "
+        "frame of the exports (lift_at_zero_alpha the lift direction, in the symmetry plane, "
+        "not along a half model's cut-plane normal); build/cases.json holds every case's values"
     )
 
 

@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import math
 import re
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Literal
 
@@ -41,6 +41,7 @@ _TITLES = (
     ("moment", "vector", re.compile(rf"^Moments - Moment Center {_TRIPLE}$")),
     ("moment", "scalar", re.compile(rf"^Moments - Moment Center {_TRIPLE} Moment Axis {_TRIPLE}$")),
 )
+_REPORT_TITLE = '"Force Report"'  # the first line of a report file Fluent writes
 _UNIT_HEADER = re.compile(r"^\s+(Forces|Moments)\s*[(\[]([^()\[\]]*)[)\]]\s+Coefficients$")
 _COLUMN_HEADER = re.compile(r"^Zone\s+Pressure\s+Viscous\s+Total\s+Pressure\s+Viscous\s+Total$")
 _RULE = re.compile(r"^-{25}(?: -+)+$")
@@ -61,7 +62,9 @@ class Block:
 
     `total` has one component for a scalar table (the force along `direction`, or the moment
     about `axis`) and three for a vector table. `center` is the moment centre in m; `line`
-    is the 1-based line of the table's title in `path`.
+    is the 1-based line of the table's title in `path`. `report` is the line of the
+    ``"Force Report"`` title the table follows (Fluent starts every report file it writes with
+    one), None in a transcript or pasted console text, which have none.
     """
 
     kind: Literal["force", "moment"]
@@ -72,6 +75,7 @@ class Block:
     unit_label: str
     path: str
     line: int
+    report: int | None = None
 
     @property
     def where(self) -> str:
@@ -80,18 +84,64 @@ class Block:
 
 def read_blocks(path: str | Path) -> list[Block]:
     """Every force and moment table in the file at `path`, in file order."""
-    return parse_blocks(decode(Path(path).read_bytes()), str(path))
+    return parse_blocks(decode(Path(path).read_bytes(), str(path)), str(path))
 
 
-def decode(data: bytes) -> str:
-    """Text of a file: UTF-16 if it has that byte-order mark (a PowerShell redirect), else
-    UTF-8 with or without a BOM, else Latin-1 (Windows zone names; every byte decodes)."""
+def decode(data: bytes, path: str = "<bytes>") -> str:
+    """Text of an export: UTF-16 if it has that byte-order mark (a PowerShell redirect), else
+    UTF-8 with or without a BOM, else Latin-1 (Windows zone names; every byte decodes).
+
+    Refuses, naming `path`, what cannot be a Fluent export: an empty or blank file, UTF-16
+    without a byte-order mark, and binary data (a NUL byte; Fluent's text never has one).
+    UTF-16 without a BOM is refused, not guessed: Fluent writes 8-bit text (every sample in
+    shared/fluent-samples is ASCII), so such a file was re-saved by another tool, and its
+    encoding is only a guess from where its NUL bytes fall.
+    """
+    if not data:
+        raise FluentParseError(f"the file is empty (0 bytes); {_WRITE_AGAIN}", path)
     if data.startswith((b"\xff\xfe", b"\xfe\xff")):
-        return data.decode("utf-16")
-    try:
-        return data.decode("utf-8-sig")
-    except UnicodeDecodeError:
-        return data.decode("latin-1")
+        try:
+            text = data.decode("utf-16")
+        except UnicodeDecodeError as e:
+            raise FluentParseError(
+                f"starts with a UTF-16 byte-order mark but byte {e.start} is not UTF-16 "
+                f"({e.reason}): the file is binary or cut; {_WRITE_AGAIN}",
+                path,
+            ) from e
+    elif b"\0" in data:
+        raise FluentParseError(_nul_message(data), path)
+    else:
+        try:
+            text = data.decode("utf-8-sig")
+        except UnicodeDecodeError:
+            text = data.decode("latin-1")
+    if not text.strip(" \t\r\n\f\v\ufeff"):
+        raise FluentParseError(
+            f"the file holds only whitespace ({len(data)} bytes), no text; {_WRITE_AGAIN}", path
+        )
+    return text
+
+
+_WRITE_AGAIN = (
+    "write the export again from Fluent (Reports > Forces > Write, or the report file of the "
+    "report definition), or correct its line in the manifest"
+)
+
+
+def _nul_message(data: bytes) -> str:
+    """What a file with NUL bytes is: UTF-16 text without its byte-order mark (ASCII text in
+    UTF-16 has a NUL in every second byte, and none in the others), or binary data."""
+    for order, high, low in (("LE", data[1::2], data[0::2]), ("BE", data[0::2], data[1::2])):
+        if 0 not in low and high.count(0) * 2 >= len(high):
+            return (
+                f"this is UTF-16{order} text without a byte-order mark (a NUL in every second "
+                "byte), not the 8-bit text Fluent writes; re-save it as UTF-8, e.g. "
+                f"`iconv -f UTF-16{order} -t UTF-8 old > new`, and list the new file"
+            )
+    return (
+        f"the file is binary, not text: byte {data.index(0)} is NUL (a case or data file, an "
+        f"archive, or a corrupted copy?); {_WRITE_AGAIN}"
+    )
 
 
 def parse_blocks(text: str, path: str = "<text>") -> list[Block]:
@@ -101,14 +151,17 @@ def parse_blocks(text: str, path: str = "<text>") -> list[Block]:
         lines.pop()  # the final newline ends the last line; it starts no new one
     blocks = []
     index = 0
+    report = None
     last = max((i for i, line in enumerate(lines) if line.strip()), default=0)
     while index < len(lines):
         title = _match_title(lines[index])
         if title is None:
+            if lines[index].endswith(_REPORT_TITLE) and lines[index].strip() == _REPORT_TITLE:
+                report = index + 1
             index += 1
             continue
         block, index = _parse_table(lines, index, title, path, last)
-        blocks.append(block)
+        blocks.append(replace(block, report=report))
     return blocks
 
 

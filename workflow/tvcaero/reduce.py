@@ -24,13 +24,15 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from .errors import ReductionError
+from .errors import FluentParseError, ReductionError
 from .fluent import Block
 
 #: Relative disagreement allowed between tables of one case. Fluent prints 8 significant
 #: digits and direction vectors with 6, so honest tables agree to about 1e-6.
 CONSISTENCY_TOLERANCE = 1e-5
 _AXIS_TOLERANCE = 1e-4
+#: At α ≠ 0, the smallest lift accepted, as a fraction of the force along the pitch axis.
+_NEGLIGIBLE_LIFT = 0.01
 
 
 @dataclass(frozen=True)
@@ -97,6 +99,24 @@ def in_plane_force(blocks: list[Block], frame_freestream, frame_lift) -> tuple[n
     tables = [b for b in blocks if b.kind == "force"]
     if not tables:
         raise ReductionError("no force table found (expected Fluent 'Forces' tables)")
+    matrix, rhs, solution, basis = _solve_forces(tables)
+    plane = [np.asarray(frame_freestream, float), np.asarray(frame_lift, float)]
+    for name, e in zip(("drag at α = 0", "lift at α = 0"), plane, strict=True):
+        if not _determined(basis, e):
+            found = ", ".join(_describe(b) for b in tables)
+            raise ReductionError(
+                f"the force tables cannot give the {name} direction {e.tolist()}: found {found}. "
+                "Export a global 'Forces' table, or direction-vector tables along both the "
+                "freestream and the lift directions of exports.frame"
+            )
+    _check_consistent(matrix @ solution - rhs, rhs, tables, "force")
+    force = sum((solution @ e) * e for e in plane)
+    return force, tables
+
+
+def _solve_forces(tables: list[Block]) -> tuple[np.ndarray, ...]:
+    """The force tables' constraints on the net force F (matrix and values), their least-squares
+    F, and an orthonormal basis of the directions along which they determine F."""
     rows, values = [], []
     for block in tables:
         if block.form == "vector":
@@ -108,19 +128,42 @@ def in_plane_force(blocks: list[Block], frame_freestream, frame_lift) -> tuple[n
     matrix, rhs = np.array(rows), np.array(values)
     solution, *_ = np.linalg.lstsq(matrix, rhs, rcond=None)
     _, singular, vt = np.linalg.svd(matrix, full_matrices=False)
-    basis = vt[singular > 1e-9 * singular.max()]
-    plane = [np.asarray(frame_freestream, float), np.asarray(frame_lift, float)]
-    for name, e in zip(("drag at α = 0", "lift at α = 0"), plane, strict=True):
-        if np.linalg.norm(e - basis.T @ (basis @ e)) > 1e-6:
-            found = ", ".join(_describe(b) for b in tables)
-            raise ReductionError(
-                f"the force tables cannot give the {name} direction {e.tolist()}: found {found}. "
-                "Export a global 'Forces' table, or direction-vector tables along both the "
-                "freestream and the lift directions of exports.frame"
-            )
-    _check_consistent(matrix @ solution - rhs, rhs, tables, "force")
-    force = sum((solution @ e) * e for e in plane)
-    return force, tables
+    return matrix, rhs, solution, vt[singular > 1e-9 * singular.max()]
+
+
+def _determined(basis: np.ndarray, direction: np.ndarray) -> bool:
+    return bool(np.linalg.norm(direction - basis.T @ (basis @ direction)) <= 1e-6)
+
+
+def _check_lift_axis(tables: list[Block], force: np.ndarray, frame: dict, alpha_deg: float) -> None:
+    """Refuse a lift direction the case's forces contradict (the tables' loads, in N).
+
+    At α ≠ 0 a rocket's lift has the sign of α (its normal-force slope is positive at small α,
+    and positive α tilts the flow toward ``lift_at_zero_alpha``), and it is not negligible
+    beside the force along the pitch axis, which is the side force of a half model and nearly
+    zero on a full one. A ``lift_at_zero_alpha`` along a half model's symmetry-plane normal
+    takes that side force for the lift and drops the real lift as out of plane: one of the
+    two fails (unless the side force happens to have the sign of α and be large).
+    """
+    if alpha_deg == 0:
+        return
+    _, lift_axis = wind_axes(frame["freestream"], frame["lift"], alpha_deg)
+    lift = float(force @ lift_axis)
+    pitch_axis = np.cross(frame["freestream"], frame["lift"])
+    *_, solution, basis = _solve_forces(tables)
+    across = float(solution @ pitch_axis) if _determined(basis, pitch_axis) else 0.0
+    if math.copysign(1.0, alpha_deg) * lift > _NEGLIGIBLE_LIFT * abs(across):
+        return
+    found = "against the sign of α" if lift * alpha_deg < 0 else "negligible"
+    raise ReductionError(
+        f"at α = {alpha_deg:g}° the lift along {np.round(lift_axis, 6).tolist()} is {lift:.6g} N "
+        f"({found}), while the force along the pitch axis {pitch_axis.tolist()} (normal to the "
+        f"plane of exports.frame) is {across:.6g} N (as the tables give them). A rocket's lift "
+        "has the sign of α, and positive α tilts the flow toward exports.frame.lift_at_zero_alpha "
+        f"{[float(c) for c in frame['lift']]}: that direction does not fit this export. It must "
+        "lie in the rocket's plane of symmetry (for a half model the cut plane, whose normal "
+        "is the pitch axis, not the lift); check it, and the sign of α in the manifest"
+    )
 
 
 def pitching_moment(
@@ -162,6 +205,7 @@ def reduce_case(
     freestream, lift_dir = frame["freestream"], frame["lift"]
     pitch_axis = np.cross(freestream, lift_dir)
     force, force_tables = in_plane_force(blocks, freestream, lift_dir)
+    _check_lift_axis(force_tables, force, frame, state.alpha_deg)
     moment, moment_tables = pitching_moment(
         blocks, force, pitch_axis, np.asarray(reference["moment_center"], float)
     )
@@ -197,10 +241,14 @@ def _unit(vector, block: Block, what: str) -> np.ndarray:
 
 
 def _describe(block: Block) -> str:
+    return f"a {_what(block)} ({block.where})"
+
+
+def _what(block: Block) -> str:
     if block.form == "vector":
-        return f"a global {block.kind} table ({block.where})"
+        return f"global {block.kind} table"
     what = "direction" if block.kind == "force" else "axis"
-    return f"a {block.kind} table with {what} {list(block.direction)} ({block.where})"
+    return f"{block.kind} table with {what} {list(block.direction)}"
 
 
 def _check_consistent(residual: np.ndarray, values: np.ndarray, tables: list, kind: str) -> None:
@@ -218,12 +266,36 @@ def latest_tables(blocks: list[Block]) -> list[Block]:
     """The last table of each kind (force or moment, form, direction or axis, centre).
 
     A transcript prints a table each time the user asked for it during the run; the last one
-    belongs to the final solution. Earlier ones would otherwise disagree with it.
+    belongs to the final solution. Earlier ones would otherwise disagree with it. A report file
+    Fluent writes holds one solution, so two written reports in one file (each starts with a
+    ``"Force Report"`` title) whose tables of one kind differ are two solutions, such as two
+    cases' exports concatenated: refused (:class:`FluentParseError`), never resolved by order.
     """
     latest: dict[tuple, Block] = {}
     for block in blocks:
-        latest[(block.kind, block.form, block.direction, block.center)] = block
+        key = (block.kind, block.form, block.direction, block.center)
+        earlier = latest.get(key)
+        if earlier is not None and earlier.path == block.path:
+            _check_one_solution(earlier, block)
+        latest[key] = block
     return sorted(latest.values(), key=lambda b: (b.path, b.line))
+
+
+def _check_one_solution(earlier: Block, later: Block) -> None:
+    """Refuse two tables of one kind in one file from two written reports that differ."""
+    if earlier.report == later.report:
+        return  # one transcript (a history: the last is kept) or one report
+    difference = np.abs(np.subtract(later.total, earlier.total)).max()
+    if difference <= CONSISTENCY_TOLERANCE * np.abs([*earlier.total, *later.total]).max():
+        return  # the same solution written twice (e.g. Fluent's FX and FY files concatenated)
+    raise FluentParseError(
+        f"the {_what(later)} at line {later.line} differs from the one at line {earlier.line} "
+        f"(Net totals {list(later.total)} and {list(earlier.total)}, SI units), and the "
+        f'"Force Report" title at line {later.report} starts a second report Fluent wrote: the '
+        "file is two exports of two solutions concatenated, probably of two cases. Give each "
+        "case its own file, or keep only the last report if they are the history of one run",
+        later.path,
+    )
 
 
 def report_tables(

@@ -57,11 +57,12 @@ def _zone_base(column: str) -> str | None:
     return match.group("name") if match else None
 
 
-_REPORT_FILE_START = re.compile(r'\ufeff*[^\S\r\n]*"[^\r\n]*(?:\r\n|\r|\n)[^\S\r\n]*"')
+_REPORT_FILE_START = re.compile(r'\ufeff*[^\S\r\n]*"[^\r\n]*(?:(?:\r\n|\r|\n)[^\S\r\n]*"|"\s*\Z)')
 
 
 def is_report_file(text: str) -> bool:
-    """Whether `text` starts like a report file: a quoted title line, then a quoted header."""
+    """Whether `text` starts like a report file: a quoted title line, then a quoted header;
+    or is only a quoted title line (a report file cut after it: parsing says so)."""
     return _REPORT_FILE_START.match(text) is not None
 
 
@@ -74,7 +75,13 @@ def parse_report_file(text: str, path: str = "<text>") -> ReportFile:
     if head[-1] == "":
         head.pop()  # the final newline ends the last line; it starts no new one
     if len(head) < 2:
-        raise FluentParseError("too short for a report file (title and header lines)", path, 1)
+        raise FluentParseError(
+            f"too short for a report file: it {'ends after its title line' if head else 'is empty'}"
+            "; a report file has a title, a quoted header and rows of values, so it is cut or "
+            "Fluent stopped before writing them: write it again",
+            path,
+            1,
+        )
     title = _quoted(head[0], path, 1)
     header = _quoted_all(head[1], path, 2)
     if len(head) > 2 and head[2].lstrip().startswith("("):
@@ -90,7 +97,13 @@ def parse_report_file(text: str, path: str = "<text>") -> ReportFile:
         raise FluentParseError("the report file names no columns", path, first_row)
     table = _rows("\n".join(head[first_row:]), first_row, len(names), path)
     if not len(table):
-        raise FluentParseError("the report file has no rows of values", path, first_row + 1)
+        raise FluentParseError(
+            "the report file has only its header, no rows of values: Fluent had written no "
+            "iteration or time step into it (the run stopped first, or the file was cut); export "
+            "it after the run has iterated",
+            path,
+            first_row + 1,
+        )
     index = table[:, 0]
     keep = _after_restarts(index)
     return ReportFile(path, title, names[0], tuple(names[1:]), index[keep], table[keep, 1:])
@@ -106,7 +119,7 @@ def _after_restarts(index: np.ndarray) -> np.ndarray:
 
 
 def read_report_file(path: str | Path) -> ReportFile:
-    return parse_report_file(decode(Path(path).read_bytes()), str(path))
+    return parse_report_file(decode(Path(path).read_bytes(), str(path)), str(path))
 
 
 @functools.cache

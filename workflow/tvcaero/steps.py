@@ -97,7 +97,7 @@ def reduce_case_record(
 
     blocks, report_files = [], []
     for path in sorted(exports):
-        text = decode(Path(path).read_bytes())
+        text = decode(Path(path).read_bytes(), path)
         if is_report_file(text):
             report_files.append(parse_report_file(text, path))
         else:
@@ -231,7 +231,7 @@ def fit_step(
     frame = pd.DataFrame(records).sort_values(["mach", "alpha_deg", "case"], kind="stable")
     records = frame.to_dict("records")
     fits = {
-        name: fit_coefficient(name, frame["alpha_deg"], frame["mach"], frame[name])
+        name: fit_coefficient(name, frame["alpha_deg"], frame["mach"], frame[name], frame["file"])
         for name in MODELS
     }
     for fit in fits.values():

@@ -99,7 +99,7 @@ def reduce_case_record(
 
     blocks, report_files = [], []
     for path in sorted(exports):
-        text = decode(Path(path).read_bytes())
+        text = decode(Path(path).read_bytes(), path)
         if fnmatchcase(Path(path).name, reports["pattern"]):
             report_files.append(parse_report_file(text, path))
         elif is_report_file(text):
@@ -241,7 +241,7 @@ def fit_step(
     frame = pd.DataFrame(records).sort_values(["mach", "alpha_deg", "case"], kind="stable")
     records = frame.to_dict("records")
     fits = {
-        name: fit_coefficient(name, frame["alpha_deg"], frame["mach"], frame[name])
+        name: fit_coefficient(name, frame["alpha_deg"], frame["mach"], frame[name], frame["file"])
         for name in MODELS
     }
     for fit in fits.values():

@@ -5,8 +5,9 @@
 #                                  whose inputs did not change comes from build/cache/)
 #     -> build/fits/, build/figures/, build/tables/
 #                                  products: models, regression and lookup tables, figures
-#     -> fits/                     publish: copied only once every step has succeeded, so a
-#                                  failed run leaves the last good results untouched
+#     -> fits/                     publish: swapped in whole (tvcaero.publish) only once every
+#                                  step has succeeded, so a failed or killed run leaves the
+#                                  last good results untouched
 from snakemake.utils import min_version
 
 min_version("9.20")
@@ -24,10 +25,18 @@ include: "workflow/rules/products.smk"
 include: "workflow/rules/publish.smk"
 
 
+def published(wildcards):
+    """The publish manifest, and the republish step too when fits/ no longer holds what it
+    records (a file edited or deleted by hand)."""
+    manifest = rules.publish.output[0]
+    change = fits_change(manifest)
+    return [manifest, *([f"build/republish/{change}.json"] if change else [])]
+
+
 rule all:
     default_target: True
     input:
-        rules.publish.output,
+        published,
 
 
 # Snakemake keeps the process alive for up to a second after the last job (a scheduler timer);
@@ -38,3 +47,4 @@ onsuccess:
 
 onerror:
     release_scheduler_timers()
+    print_failure(log)  # tvcaero's message of each failed job, as the last lines

@@ -65,7 +65,7 @@ FIGURE_FILES = [f"{name}.{ext}" for name in FIGURE_CAPTIONS for ext in ("png", "
 
 def published_figure(file):
     name, ext = file.rsplit(".", 1)
-    path = f"fits/figures/{file}"
+    path = f"build/figures/{file}"
     if ext != "png":
         return path
     return report(path, caption=FIGURE_CAPTIONS[name], category="Figures")

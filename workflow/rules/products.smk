@@ -7,12 +7,21 @@ rule products:
         records=rules.reduce_cases.output.records,
         style="workflow/tvcaero.mplstyle",
     output:
-        coefficients="build/fits/coefficients.json",
-        cases="build/fits/cases.csv",
-        table_csv="build/fits/regression_table.csv",
+        # the report's items are these files (fits/ holds copies; publish.smk)
+        coefficients=report(
+            "build/fits/coefficients.json",
+            caption="../report/coefficients.rst",
+            category="Coefficients",
+        ),
+        cases=report("build/fits/cases.csv", caption="../report/cases.rst", category="Coefficients"),
+        table_csv=report(
+            "build/fits/regression_table.csv",
+            caption="../report/regression_table.rst",
+            category="Regression table",
+        ),
         table_md="build/fits/regression_table.md",
         table_tex="build/fits/regression_table.tex",
-        figures=expand("build/figures/{file}", file=FIGURE_FILES),
+        figures=[published_figure(file) for file in FIGURE_FILES],
         tables=expand("build/tables/{file}", file=TABLE_FILES),
     log:
         "build/logs/products.log",

@@ -1,34 +1,58 @@
+from tvcaero.failures import print_failure
+from tvcaero.publish import fits_change
+
+# Name in fits/ of each product of rule products (build/fits/x -> x, build/figures/x ->
+# figures/x, build/tables/x -> tables/x).
+PUBLISHED = {
+    str(path).removeprefix("build/fits/").removeprefix("build/"): str(path)
+    for path in rules.products.output
+}
+
+
 rule publish:
-    """Copy the products into fits/ once every step has succeeded (a failed run never gets
-    here, so fits/ keeps the last good results)."""
+    """Put every product into fits/ at once, once every step has succeeded (a failed run never
+    gets here): tvcaero.publish builds the new set beside fits/ and swaps the two folders, so
+    fits/ holds the complete old set or the complete new one at every instant. Its declared
+    output is the manifest in build/, never a file of fits/, which Snakemake would delete
+    before the job and after a failure."""
     localrule: True
     input:
-        rules.products.output,
+        [PUBLISHED[name] for name in sorted(PUBLISHED)],
     output:
-        report(
-            "fits/coefficients.json",
-            caption="../report/coefficients.rst",
-            category="Coefficients",
-        ),
-        report("fits/cases.csv", caption="../report/cases.rst", category="Coefficients"),
-        report(
-            "fits/regression_table.csv",
-            caption="../report/regression_table.rst",
-            category="Regression table",
-        ),
-        "fits/regression_table.md",
-        "fits/regression_table.tex",
-        [published_figure(file) for file in FIGURE_FILES],
-        expand("fits/tables/{file}", file=TABLE_FILES),
+        "build/publish.json",
     log:
         "build/logs/publish.log",
     params:
+        names=sorted(PUBLISHED),
+        folder="fits",
         # Any change of settings or version reruns publish, and with it every step whose
         # output a failed run deleted: Snakemake does not rerun a step with a missing output
         # for outputs downstream that already exist.
         settings=repr(SETTINGS),
-        tvcaero_version=TVCAERO_VERSION,
+        tvcaero_version=TVCAERO_VERSION,  # a new release reruns the steps
         python=sys.executable,  # the Python that runs Snakemake, where tvcaero is installed
     shell:
         # a shell job: Snakemake runs a run: job in a new Snakemake process (about 2 s)
-        "{params.python:q} -m tvcaero.files {input:q} {output:q} > {log} 2>&1"
+        "{params.python:q} -m tvcaero.publish {log:q} {params.folder:q} {output:q} {input:q}"
+        " {params.names:q}"
+
+
+rule republish:
+    """Publish again what rule publish published, when fits/ no longer holds it (a file edited
+    or deleted by hand, fits/ removed): requested by rule all only then, under a name made of
+    what changed (tvcaero.publish.fits_change), so each such change runs it once."""
+    localrule: True
+    input:
+        products=rules.publish.input,
+        stamp=rules.publish.output[0],
+    output:
+        "build/republish/{change}.json",
+    log:
+        "build/logs/republish/{change}.log",
+    params:
+        names=sorted(PUBLISHED),
+        folder="fits",
+        python=sys.executable,
+    shell:
+        "{params.python:q} -m tvcaero.publish {log:q} {params.folder:q} {output:q}"
+        " {input.products:q} {params.names:q}"

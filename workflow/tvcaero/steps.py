@@ -386,6 +386,8 @@ def run_logged(log_file: str, step: Callable[..., None], *args: Any, **kwargs: A
     try:
         step(*args, **kwargs)
     except TvcaeroError as e:
+        # into the log only: the workflow's onerror handler prints it as the run's last lines
+        logging.getLogger().removeHandler(terminal)
         log.error("%s", e)
         sys.exit(1)
     except Exception:

@@ -1,0 +1,175 @@
+"""The publish step: put every product into ``fits/`` at once, or leave ``fits/`` as it was.
+
+The new set is built in ``.fits.new/`` beside ``fits/`` (same file system), flushed to disk,
+and swapped with ``fits/`` in one step (:mod:`tvcaero.exchange`); the old set, now in
+``.fits.old/``, is then removed. A reader thus sees the complete old set or the complete new
+one, never a missing file; a kill leaves at most those sibling folders, which the next run
+removes (:func:`recover`). The step's declared output is a manifest under ``build/`` (each
+published file's SHA-256, size and mtime), so Snakemake never deletes a file of ``fits/``;
+:func:`fits_change` compares ``fits/`` with it, so that a hand edit is published over.
+"""
+
+from __future__ import annotations
+
+import errno
+import fcntl
+import hashlib
+import json
+import logging
+import os
+import shutil
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+
+from tvcaero.errors import TvcaeroError
+from tvcaero.exchange import exchange
+from tvcaero.files import dumps_json, write_atomic
+
+log = logging.getLogger(__name__)
+
+
+class PublishError(TvcaeroError):
+    """A product that could not be written into the new set (disk full, no permission)."""
+
+
+def _siblings(target: Path) -> tuple[Path, Path]:
+    """The folders beside `target` where the new set is built and the old one is put aside."""
+    return target.with_name(f".{target.name}.new"), target.with_name(f".{target.name}.old")
+
+
+def recover(target: Path) -> None:
+    """Undo what a killed publish left: the old set put back if the kill hit the two-rename
+    fallback between its renames, then both sibling folders removed."""
+    new, old = _siblings(target)
+    if old.is_dir() and not target.exists():
+        os.rename(old, target)
+        log.warning("put back %s from %s, left by a killed run", target, old)
+    for leftover in (new, old):
+        if leftover.exists():
+            shutil.rmtree(leftover)
+            log.info("removed %s, left by a killed run", leftover)
+
+
+def _copy(source: Path, destination: Path) -> dict[str, object]:
+    """Copy one file, flushed to disk (a full disk fails here, not later); its manifest entry."""
+    destination.parent.mkdir(parents=True, exist_ok=True)
+    data = source.read_bytes()
+    with destination.open("wb") as stream:
+        stream.write(data)
+        stream.flush()
+        os.fsync(stream.fileno())
+    return {"sha256": hashlib.sha256(data).hexdigest(), "size": len(data)}
+
+
+def _build(new: Path, products: dict[str, Path]) -> dict[str, dict[str, object]]:
+    """The new set in `new`; every folder in it flushed too."""
+    new.mkdir()
+    entries = {name: _copy(source, new / name) for name, source in sorted(products.items())}
+    for folder in sorted({(new / name).parent for name in products}, reverse=True):
+        _fsync_dir(folder)
+    return entries
+
+
+def _fsync_dir(folder: Path) -> None:
+    handle = os.open(folder, os.O_RDONLY)
+    try:
+        os.fsync(handle)
+    finally:
+        os.close(handle)
+
+
+def _cannot_write(target: Path, new: Path, name: str, error: OSError) -> PublishError:
+    reason = "the disk is full" if error.errno in (errno.ENOSPC, errno.EDQUOT) else error.strerror
+    return PublishError(
+        f"{target / name}: could not be written ({reason}); {target}/ is unchanged, it still "
+        f"holds the last good results. Free space or fix the permission of {new.parent}/ and "
+        "run snakemake again."
+    )
+
+
+def _remove_old(old: Path) -> None:
+    """Remove the old set; a folder that cannot be removed (chattr +i) is reported, not fatal:
+    the new set is in place, and the next run tries again."""
+
+    def report(function, path, error):  # shutil.rmtree's onexc signature
+        log.warning("could not remove %s (%s); remove %s by hand", path, error, old)
+
+    if sys.version_info >= (3, 12):
+        shutil.rmtree(old, onexc=report)
+    else:
+        shutil.rmtree(old, onerror=lambda function, path, info: report(function, path, info[1]))
+
+
+def publish(products: dict[str, Path], target: Path, manifest: Path) -> None:
+    """Publish `products` (name in `target` -> source file) as the whole of `target`, then
+    write the manifest of what was published."""
+    target = Path(target)
+    new, old = _siblings(target)
+    lock = os.open(target.resolve().parent, os.O_RDONLY)
+    try:
+        fcntl.flock(lock, fcntl.LOCK_EX)  # two runs at once publish one after the other
+        recover(target)
+        try:
+            entries = _build(new, products)
+        except OSError as error:
+            name = Path(error.filename).relative_to(new).as_posix() if error.filename else "?"
+            shutil.rmtree(new, ignore_errors=True)
+            raise _cannot_write(target, new, name, error) from None
+        if target.exists():
+            exchange(new, target, old)
+            _remove_old(old)
+        else:
+            os.rename(new, target)
+        _fsync_dir(target.resolve().parent)
+        for name, entry in entries.items():
+            entry["mtime_ns"] = (target / name).stat().st_mtime_ns
+        write_atomic(manifest, dumps_json({"folder": str(target), "files": entries}))
+    finally:
+        os.close(lock)  # releases the lock (a kill releases it too)
+    log.info("published %d files into %s/", len(entries), target)
+
+
+def fits_change(manifest: str | Path) -> str:
+    """How the folder of the last publish differs from its manifest: "" when every file is as
+    published (or there is no manifest yet), else a digest of the changed files as they are
+    now, which names the republish job's output. A file whose size and mtime are as recorded
+    is taken as unchanged; any other is hashed."""
+    try:
+        document = json.loads(Path(manifest).read_text(encoding="utf-8"))
+        folder, entries = Path(document["folder"]), dict(document["files"])
+    except (OSError, ValueError, KeyError, TypeError):
+        return ""
+    changed = []
+    for name, entry in sorted(entries.items()):
+        try:
+            status = (folder / name).stat()
+        except OSError:
+            changed.append(f"{name} missing")
+            continue
+        if (status.st_size, status.st_mtime_ns) == (entry.get("size"), entry.get("mtime_ns")):
+            continue
+        digest = hashlib.sha256((folder / name).read_bytes()).hexdigest()
+        if digest != entry.get("sha256"):
+            changed.append(f"{name} {digest}")
+    if not changed:
+        return ""
+    return hashlib.sha256("\n".join(changed).encode()).hexdigest()[:16]
+
+
+def main(argv: Sequence[str] | None = None) -> None:
+    """``python -m tvcaero.publish LOG FOLDER MANIFEST SOURCE… NAME…``: publish each source
+    under the name in the same position (the workflow's publish step)."""
+    from tvcaero.steps import run_logged
+
+    paths = list(sys.argv[1:] if argv is None else argv)
+    if len(paths) < 3 or len(paths) % 2 == 0:
+        raise SystemExit("usage: python -m tvcaero.publish LOG FOLDER MANIFEST SOURCE... NAME...")
+    log_file, folder, manifest, *pairs = paths
+    half = len(pairs) // 2
+    products = dict(zip(pairs[half:], map(Path, pairs[:half]), strict=True))
+    run_logged(log_file, publish, products, Path(folder), Path(manifest))
+
+
+if __name__ == "__main__":
+    main()

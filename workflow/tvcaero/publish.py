@@ -62,12 +62,20 @@ def _copy(source: Path, destination: Path) -> dict[str, object]:
     return {"sha256": hashlib.sha256(data).hexdigest(), "size": len(data)}
 
 
-def _build(new: Path, products: dict[str, Path]) -> dict[str, dict[str, object]]:
-    """The new set in `new`; every folder in it flushed too."""
-    new.mkdir()
-    entries = {name: _copy(source, new / name) for name, source in sorted(products.items())}
-    for folder in sorted({(new / name).parent for name in products}, reverse=True):
-        _fsync_dir(folder)
+def _build(new: Path, products: dict[str, Path], target: Path) -> dict[str, dict[str, object]]:
+    """The new set in `new`, every file and folder flushed; on failure `new` is removed and
+    the error names the file of `target` that could not be written."""
+    name = "."
+    try:
+        new.mkdir()
+        entries = {}
+        for name, source in sorted(products.items()):
+            entries[name] = _copy(source, new / name)
+        for folder in sorted({(new / name).parent for name in products}, reverse=True):
+            _fsync_dir(folder)
+    except OSError as error:
+        shutil.rmtree(new, ignore_errors=True)
+        raise _cannot_write(target, name, error) from None
     return entries
 
 
@@ -79,12 +87,13 @@ def _fsync_dir(folder: Path) -> None:
         os.close(handle)
 
 
-def _cannot_write(target: Path, new: Path, name: str, error: OSError) -> PublishError:
-    reason = "the disk is full" if error.errno in (errno.ENOSPC, errno.EDQUOT) else error.strerror
+def _cannot_write(target: Path, name: str, error: OSError) -> PublishError:
+    full = error.errno in (errno.ENOSPC, errno.EDQUOT, errno.EFBIG)
+    reason = "the disk is full" if full else error.strerror
+    action = "Free space on its disk" if full else "Fix that"
     return PublishError(
         f"{target / name}: could not be written ({reason}); {target}/ is unchanged, it still "
-        f"holds the last good results. Free space or fix the permission of {new.parent}/ and "
-        "run snakemake again."
+        f"holds the last good results. {action} and run snakemake again."
     )
 
 
@@ -110,12 +119,7 @@ def publish(products: dict[str, Path], target: Path, manifest: Path) -> None:
     try:
         fcntl.flock(lock, fcntl.LOCK_EX)  # two runs at once publish one after the other
         recover(target)
-        try:
-            entries = _build(new, products)
-        except OSError as error:
-            name = Path(error.filename).relative_to(new).as_posix() if error.filename else "?"
-            shutil.rmtree(new, ignore_errors=True)
-            raise _cannot_write(target, new, name, error) from None
+        entries = _build(new, products, target)
         if target.exists():
             exchange(new, target, old)
             _remove_old(old)

@@ -1,6 +1,7 @@
-"""File helpers: atomic writes with the usual permissions, the publish copier, and the release
+"""File helpers: atomic writes with the usual permissions, the publish command, and the release
 of Snakemake's exit timer."""
 
+import hashlib
 import json
 import os
 import stat
@@ -8,7 +9,7 @@ import threading
 
 import pytest
 
-from tvcaero import files
+from tvcaero import files, publish
 from tvcaero.steps import release_scheduler_timers
 
 
@@ -40,15 +41,29 @@ def test_a_failed_write_keeps_the_old_file_and_leaves_no_temporary(tmp_path, mon
     assert sorted(p.name for p in tmp_path.iterdir()) == ["fits.json"]
 
 
-def test_publish_copies_each_source_onto_the_target_in_the_same_position(tmp_path, capsys):
+def test_publish_puts_each_source_under_the_name_in_the_same_position(tmp_path):
     sources = [tmp_path / "a.txt", tmp_path / "b.txt"]
     for source in sources:
         source.write_text(source.name)
-    targets = [tmp_path / "out" / "x.txt", tmp_path / "out" / "y.txt"]
-    files.main([*map(str, sources), *map(str, targets)])
-    assert [t.read_text() for t in targets] == ["a.txt", "b.txt"]
-    with pytest.raises(SystemExit, match="as many of each"):
-        files.main([str(sources[0])])
+    (tmp_path / "out").mkdir()
+    (tmp_path / "out" / "stale.txt").write_text("old set")
+    log, manifest = tmp_path / "publish.log", tmp_path / "build" / "publish.json"
+    publish.main(
+        [str(log), str(tmp_path / "out"), str(manifest), *map(str, sources), "x.txt", "sub/y.txt"]
+    )
+    out = tmp_path / "out"
+    assert sorted(p.relative_to(out).as_posix() for p in out.rglob("*") if p.is_file()) == [
+        "sub/y.txt",
+        "x.txt",
+    ]
+    assert [(out / "x.txt").read_text(), (out / "sub/y.txt").read_text()] == ["a.txt", "b.txt"]
+    recorded = json.loads(manifest.read_text())["files"]
+    assert recorded["x.txt"]["sha256"] == hashlib.sha256(b"a.txt").hexdigest()
+    assert publish.fits_change(manifest) == ""
+    (out / "x.txt").write_text("edited")
+    assert publish.fits_change(manifest) != ""
+    with pytest.raises(SystemExit, match=r"SOURCE\.\.\. NAME\.\.\."):
+        publish.main([str(log), str(out), str(manifest), str(sources[0])])
 
 
 def test_release_scheduler_timers_ends_pending_timers_at_once():

@@ -37,7 +37,7 @@ if TYPE_CHECKING:
     from .manifest import Case, read_manifest
     from .model import AeroModel, EvaluationError, ExtrapolationWarning
 
-#: The public names defined in submodules, loaded on first use (``python -m tvcaero.files``,
+#: The public names defined in submodules, loaded on first use (``python -m tvcaero.publish``,
 #: the publish step, then imports neither NumPy nor importlib.metadata).
 _LAZY = {
     "AeroModel": "model",

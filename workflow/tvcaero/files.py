@@ -58,26 +58,3 @@ def dumps_json(document: Any, *, compact: bool = False) -> str:
             json.dumps(document, separators=(",", ":"), ensure_ascii=False, allow_nan=False) + "\n"
         )
     return json.dumps(document, indent=2, ensure_ascii=False, allow_nan=False) + "\n"
-
-
-def copy_atomic(source: str | Path, target: str | Path) -> None:
-    """Copy `source` onto `target` through a temporary file (see :func:`write_atomic`)."""
-    write_atomic(target, Path(source).read_bytes())
-
-
-def main(argv: list[str] | None = None) -> None:
-    """``python -m tvcaero.files SOURCE… TARGET…``: copy each source onto the target in the
-    same position, atomically (the workflow's publish step)."""
-    import sys
-
-    paths = sys.argv[1:] if argv is None else argv
-    if len(paths) % 2:
-        raise SystemExit("usage: python -m tvcaero.files SOURCE... TARGET... (as many of each)")
-    half = len(paths) // 2
-    for source, target in zip(paths[:half], paths[half:], strict=True):
-        copy_atomic(source, target)
-        print(f"{source} -> {target}")
-
-
-if __name__ == "__main__":
-    main()

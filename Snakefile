@@ -25,18 +25,12 @@ include: "workflow/rules/products.smk"
 include: "workflow/rules/publish.smk"
 
 
-def published(wildcards):
-    """The publish manifest, and the republish step too when fits/ no longer holds what it
-    records (a file edited or deleted by hand)."""
-    manifest = rules.publish.output[0]
-    change = fits_change(manifest)
-    return [manifest, *([f"build/republish/{change}.json"] if change else [])]
-
-
 rule all:
     default_target: True
     input:
-        published,
+        # the publish manifest, and the republish step too when fits/ no longer holds what
+        # that manifest records (a file edited or deleted by hand)
+        lambda wildcards: publish_targets(rules.publish.output[0], rules.republish.output[0]),
 
 
 # Snakemake keeps the process alive for up to a second after the last job (a scheduler timer);

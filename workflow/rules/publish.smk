@@ -1,5 +1,5 @@
 from tvcaero.failures import print_failure
-from tvcaero.publish import fits_change
+from tvcaero.publish import publish_targets
 
 # Name in fits/ of each product of rule products (build/fits/x -> x, build/figures/x ->
 # figures/x, build/tables/x -> tables/x).

@@ -161,6 +161,13 @@ def fits_change(manifest: str | Path) -> str:
     return hashlib.sha256("\n".join(changed).encode()).hexdigest()[:16]
 
 
+def publish_targets(manifest: str, republish: str) -> list[str]:
+    """What the workflow's rule ``all`` asks for: the publish manifest, and the republish
+    output (its ``{change}`` filled in by :func:`fits_change`) when ``fits/`` was changed."""
+    change = fits_change(manifest)
+    return [manifest, *([republish.format(change=change)] if change else [])]
+
+
 def main(argv: Sequence[str] | None = None) -> None:
     """``python -m tvcaero.publish LOG FOLDER MANIFEST SOURCE… NAME…``: publish each source
     under the name in the same position (the workflow's publish step)."""

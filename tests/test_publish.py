@@ -241,7 +241,7 @@ def test_fits_changed_by_hand_is_published_again_once(finished_run, tmp_path):
 
 
 def test_failed_run_ends_with_tvcaeros_message_once(tmp_path):
-    """A manifest row with mach=2 and a broken export: the last lines are the message."""
+    """A broken export (no Net row): the last line is tvcaero's message, printed once."""
     directory = copy_workflow(tmp_path)
     export = directory / "cfd_exports" / "alpha2.5_mach0.4.frp"
     export.write_text(export.read_text().replace("Net ", "Nett ", 1))

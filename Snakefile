@@ -5,8 +5,9 @@
 #                                  whose inputs did not change comes from build/cache/)
 #     -> build/fits/, build/figures/, build/tables/
 #                                  products: models, regression and lookup tables, figures
-#     -> fits/                     publish: copied only once every step has succeeded, so a
-#                                  failed run leaves the last good results untouched
+#     -> fits/                     publish: swapped in whole (tvcaero.publish) only once every
+#                                  step has succeeded, so a failed or killed run leaves the
+#                                  last good results untouched
 from snakemake.utils import min_version
 
 min_version("9.20")
@@ -26,7 +27,9 @@ include: "workflow/rules/publish.smk"
 rule all:
     default_target: True
     input:
-        rules.publish.output,
+        # the publish manifest, and the republish step too when fits/ no longer holds what
+        # that manifest records (a file edited or deleted by hand)
+        lambda wildcards: publish_targets(rules.publish.output[0], rules.republish.output[0]),
 
 
 # Snakemake keeps the process alive for up to a second after the last job (a scheduler timer);
@@ -37,3 +40,4 @@ onsuccess:
 
 onerror:
     release_scheduler_timers()
+    print_failure(log)  # tvcaero's message of each failed job, as the last lines

@@ -256,3 +256,19 @@ def test_failed_run_ends_with_tvcaeros_message_once(tmp_path):
     ), result.stderr[-2000:]
     assert (result.stdout + result.stderr).count(message) == 1
     assert "Traceback" not in result.stderr
+
+
+def test_a_failed_run_fails_again_until_its_input_is_fixed(finished_run, tmp_path):
+    """After a good run, a broken export: every following plain `snakemake` runs the failed
+    step again and fails with the same message (not "Nothing to be done" over the last good
+    fits/, which stays as it was throughout)."""
+    directory = tmp_path / "w"
+    shutil.copytree(finished_run, directory, symlinks=True)
+    before = _digests(directory / "fits")
+    export = directory / "cfd_exports" / "alpha2.5_mach0.4.frp"
+    export.write_text(export.read_text().replace("Net ", "Nett ", 1))
+    message = "alpha2.5_mach0.4.frp, line 14: the table has no 'Net' row"
+    for _ in range(2):
+        result = snakemake(directory)
+        assert result.returncode != 0 and message in result.stderr, result.stderr[-2000:]
+        assert _digests(directory / "fits") == before

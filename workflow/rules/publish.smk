@@ -1,5 +1,5 @@
 from tvcaero.failures import print_failure
-from tvcaero.publish import publish_targets
+from tvcaero.publish import forget as forget_publish, publish_targets
 
 # Name in fits/ of each product of rule products (build/fits/x -> x, build/figures/x ->
 # figures/x, build/tables/x -> tables/x).
@@ -25,10 +25,6 @@ rule publish:
     params:
         names=sorted(PUBLISHED),
         folder="fits",
-        # Any change of settings or version reruns publish, and with it every step whose
-        # output a failed run deleted: Snakemake does not rerun a step with a missing output
-        # for outputs downstream that already exist.
-        settings=repr(SETTINGS),
         tvcaero_version=TVCAERO_VERSION,  # a new release reruns the steps
         python=sys.executable,  # the Python that runs Snakemake, where tvcaero is installed
     shell:

@@ -161,6 +161,17 @@ def fits_change(manifest: str | Path) -> str:
     return hashlib.sha256("\n".join(changed).encode()).hexdigest()[:16]
 
 
+def forget(steps_outputs: Sequence[str | Path]) -> None:
+    """After a failed run (the workflow's ``onerror``), remove the outputs in ``build/`` of
+    every step, the publish manifest among them, so the next run runs the steps again and
+    fails again on the same bad input: Snakemake does not rerun a step whose output a failure
+    deleted while outputs downstream of it still exist, and would report "Nothing to be
+    done" over a stale ``fits/``. ``fits/`` itself is left as it is; the case cache keeps the
+    rerun of the reduction cheap."""
+    for path in steps_outputs:
+        Path(path).unlink(missing_ok=True)
+
+
 def publish_targets(manifest: str, republish: str) -> list[str]:
     """What the workflow's rule ``all`` asks for: the publish manifest, and the republish
     output (its ``{change}`` filled in by :func:`fits_change`) when ``fits/`` was changed."""

@@ -30,6 +30,12 @@ rule all:
         rules.publish.output,
 
 
+# Before the jobs of a real run (not a dry run): save the unit cache, drop the case cache if the
+# reduction was forced (prepare_caches in workflow/rules/reduce.smk).
+onstart:
+    prepare_caches()
+
+
 # Snakemake keeps the process alive for up to a second after the last job (a scheduler timer);
 # the run is over here, so release it (tvcaero.steps.release_scheduler_timers).
 onsuccess:

@@ -4,7 +4,7 @@ import sys
 
 try:
     from tvcaero import __version__ as TVCAERO_VERSION, load_settings, read_manifest
-    from tvcaero.units import use_cache as use_unit_cache
+    from tvcaero.units import UnitCache
     from tvcaero.steps import release_scheduler_timers
 except ModuleNotFoundError as missing:
     raise WorkflowError(
@@ -12,8 +12,9 @@ except ModuleNotFoundError as missing:
         f"repository first ({missing})"
     )
 
-use_unit_cache("build/cache/units.json")  # no-op runs need not import pint
-SETTINGS = load_settings(config)
+UNIT_CACHE = UnitCache.read("build/cache/units.json")  # no-op runs need not import pint
+with UNIT_CACHE.used():  # saved by onstart (reduce.smk), so a dry run writes nothing
+    SETTINGS = load_settings(config)
 CASES = {case.id: case for case in read_manifest(SETTINGS.manifest)}
 
 

@@ -30,53 +30,64 @@ def reduce_cases_step(
 
     `cases` maps each case to its ``file`` (as the manifest names it), ``exports`` (its files)
     and ``state``. A case whose exports, state and settings are unchanged since it was last
-    reduced is read back from `cache` (keyed by their SHA-256), so one changed export costs one
-    reduction, not one per case. Every failing case is reported, not only the first.
+    reduced is read back from `cache` (a :class:`~tvcaero.cache.RecordCache` keyed by their
+    SHA-256), so one changed export costs one reduction, not one per case. Every failing case
+    is reported, not only the first.
 
-    The records stay JSON text (compact, one per cache entry) and `output` is their list, so a
-    cached case is never decoded and encoded again.
+    The cache holds only what the exports' content determines; each record's ``case`` and
+    ``file`` are those of the manifest now. The records stay JSON text (compact, one per cache
+    entry) and `output` is their list, so a cached case is never decoded and encoded again.
     """
-    records, problems, reused, current = [], [], 0, set()
+    from .cache import RecordCache
+
+    store = RecordCache(cache)
+    records, problems, keys, reduced = [], [], [], 0
     for case, entry in sorted(cases.items()):
         key = _cache_key(entry, reduction, reports)
-        cached = Path(cache) / f"{key}.json"
-        current.add(cached.name)
-        if cached.is_file():
-            records.append(cached.read_text().rstrip("\n"))
-            reused += 1
-            continue
-        try:
-            record = reduce_case_record(
-                entry["exports"],
-                case=case,
-                file=entry["file"],
-                state=entry["state"],
-                reduction=reduction,
-                reports=reports,
-            )
-        except TvcaeroError as e:
-            problems.append(str(e))
-            continue
-        text = dumps_json(record, compact=True)
-        write_atomic(cached, text)
-        records.append(text.rstrip("\n"))
-    for stale in Path(cache).glob("*.json"):  # entries of cases no longer as they were
-        if stale.name not in current:
-            stale.unlink()
+        keys.append(key)
+        content = store.get(key)
+        if content is None:
+            try:
+                record = reduce_case_record(
+                    entry["exports"],
+                    case=case,
+                    file=entry["file"],
+                    state=entry["state"],
+                    reduction=reduction,
+                    reports=reports,
+                )
+            except TvcaeroError as e:
+                problems.append(str(e))
+                continue
+            content = _content_text(record)
+            store.put(key, content)
+            reduced += 1
+        names = dumps_json({"case": case, "file": entry["file"]}, compact=True)[:-2]  # no "}\n"
+        records.append(f"{names},{content[1:]}")
+    store.keep_only(keys)  # entries of cases no longer as they were
     if problems:
         listed = "\n".join(f"  - {p}" for p in problems)
         raise TvcaeroError(f"{len(problems)} of {len(cases)} cases cannot be reduced:\n{listed}")
     log.info(
         "%d cases: %d reduced, %d unchanged (from %s)",
         len(cases),
-        len(cases) - reused,
-        reused,
+        reduced,
+        len(cases) - reduced,
         cache,
     )
     write_atomic(output, "[" + ",".join(records) + "]\n")  # = dumps_json(list, compact=True)
 
 
+def _content_text(record: dict) -> str:
+    """The compact JSON of a record without its ``case`` and ``file`` (which name the files as
+    the manifest does now, and so are never cached)."""
+    content = {k: v for k, v in record.items() if k not in ("case", "file")}
+    return dumps_json(content, compact=True).rstrip("\n")
+
+
 def _cache_key(entry: dict, reduction: dict, reports: dict) -> str:
+    """SHA-256 of everything a case's record is derived from: its exports' names (within the
+    case) and bytes, its state, the settings and the tvcaero version."""
     import hashlib
 
     from . import __version__
@@ -130,9 +141,17 @@ def reduce_case_record(
         "converged": all(s.drift <= convergence["max_relative_drift"] for s in stats.values()),
         "convergence": {name: s.as_dict() for name, s in sorted(stats.items())},
     }
-    record["tables_used"] = list(record["tables_used"])
+    record["tables_used"] = [_within_case(used, exports) for used in result.tables_used]
     log.info("%s: CL=%.6g CD=%.6g CM=%.6g", case, result.CL, result.CD, result.CM)
     return record
+
+
+def _within_case(where: str, exports: Sequence[str]) -> str:
+    """A table's ``<export>, line N`` with the export named as in its case (its file name), so
+    that the record depends only on what the cache key covers, not on where the case is."""
+    path, separator, line = where.rpartition(", line ")
+    names = {str(p): Path(p).name for p in exports}
+    return f"{names.get(path, path)}{separator}{line}"
 
 
 def _report_histories(report_files, reports: dict, case: str) -> dict:

@@ -8,12 +8,18 @@ floats. Fluent prints its own unit labels (``Forces (n)``, ``Moments (n-m)``, ``
 from __future__ import annotations
 
 import json
+import logging
 import re
+from collections.abc import Iterator
+from contextlib import contextmanager
+from contextvars import ContextVar
 from functools import cache
 from importlib import metadata
 from pathlib import Path
 
 from .errors import ConfigError
+
+log = logging.getLogger("tvcaero")
 
 #: SI unit each physical kind is converted to.
 SI_UNITS = {
@@ -38,42 +44,95 @@ def registry():
     return pint.UnitRegistry(autoconvert_offset_to_baseunit=True)
 
 
-#: Conversions already made by pint, ``"text|kind"`` → SI value (see :func:`use_cache`).
-_CONVERSIONS: dict[str, float] = {}
-
-
-def use_cache(path: str | Path) -> None:
-    """Remember pint's conversions in the JSON file at `path` between runs.
+class UnitCache:
+    """Conversions pint made, ``"text|kind"`` → SI value, kept between runs in a JSON file.
 
     Snakemake parses the workflow on every invocation, so without this a run that has nothing
-    to do would still import pint (and, through it, SciPy). Only conversions pint made are
-    stored, keyed by the exact text and the pint version; bad values are never cached, so they
-    are reported every time.
+    to do would still import pint (and, through it, SciPy). The file is read when the workflow
+    is parsed and written only by :meth:`save` (from the workflow's ``onstart`` handler, so a
+    dry run writes nothing). Each entry carries :func:`~tvcaero.cache.seal` (key, value) and
+    the file the pint version: an entry that fails its check is logged and converted again.
+    Only conversions pint made are stored; bad values are never cached, so they are reported
+    every time.
     """
-    global _CACHE_PATH
-    _CACHE_PATH = Path(path)
-    try:
-        stored = json.loads(_CACHE_PATH.read_text())
-    except (OSError, ValueError):
-        return
-    if isinstance(stored, dict) and stored.get("pint") == _pint_version():
-        _CONVERSIONS.update(stored.get("conversions", {}))
+
+    def __init__(self, path: str | Path) -> None:
+        self.path = Path(path)
+        self.conversions: dict[str, float] = {}
+        self._unsaved = False
+
+    @classmethod
+    def read(cls, path: str | Path) -> UnitCache:
+        """The cache stored at `path`, without the entries that fail their check."""
+        found = cls(path)
+        try:
+            stored = json.loads(found.path.read_bytes())
+        except FileNotFoundError:
+            return found
+        except (OSError, ValueError) as e:
+            log.warning("%s: unreadable unit cache (%s); converting with pint", path, e)
+            found._unsaved = True
+            return found
+        if not isinstance(stored, dict) or stored.get("pint") != _pint_version():
+            found._unsaved = True
+            return found
+        entries = stored.get("conversions")
+        for key, entry in (entries if isinstance(entries, dict) else {}).items():
+            value = _checked(key, entry)
+            if value is None:
+                log.warning("%s: entry %r fails its check; converting it again", path, key)
+                found._unsaved = True
+            else:
+                found.conversions[key] = value
+        return found
+
+    @contextmanager
+    def used(self) -> Iterator[UnitCache]:
+        """Let :func:`to_si` use and fill this cache inside the ``with`` block (only there)."""
+        token = _ACTIVE.set(self)
+        try:
+            yield self
+        finally:
+            _ACTIVE.reset(token)
+
+    def remember(self, key: str, value: float) -> None:
+        self.conversions[key] = value
+        self._unsaved = True
+
+    def save(self) -> None:
+        """Write the file, if a conversion was added or an entry dropped since it was read."""
+        if not self._unsaved:
+            return
+        from .cache import seal
+        from .files import write_atomic
+
+        conversions = {
+            key: {"si": value, "sha256": seal(key, repr(value))}
+            for key, value in sorted(self.conversions.items())
+        }
+        document = {"pint": _pint_version(), "conversions": conversions}
+        write_atomic(self.path, json.dumps(document, indent=1) + "\n")
+        self._unsaved = False
 
 
-_CACHE_PATH: Path | None = None
+def _checked(key: str, entry: object) -> float | None:
+    """The SI value of a stored entry, or None unless it is a float sealed under `key`."""
+    from .cache import seal
+
+    if not isinstance(entry, dict):
+        return None
+    value = entry.get("si")
+    if type(value) is not float or entry.get("sha256") != seal(key, repr(value)):
+        return None
+    return value
+
+
+#: The cache :func:`to_si` uses, set only inside :meth:`UnitCache.used`.
+_ACTIVE: ContextVar[UnitCache | None] = ContextVar("tvcaero_unit_cache", default=None)
 
 
 def _pint_version() -> str:
     return metadata.version("pint")
-
-
-def _remember(key: str, value: float) -> None:
-    _CONVERSIONS[key] = value
-    if _CACHE_PATH is not None:
-        from .files import write_atomic
-
-        document = {"pint": _pint_version(), "conversions": dict(sorted(_CONVERSIONS.items()))}
-        write_atomic(_CACHE_PATH, json.dumps(document, indent=1) + "\n")
 
 
 def to_si(text: object, kind: str, where: str) -> float:
@@ -89,10 +148,12 @@ def to_si(text: object, kind: str, where: str) -> float:
             f"got {text!r}"
         )
     key = f"{text}|{kind}"
-    if key in _CONVERSIONS:
-        return _CONVERSIONS[key]
+    active = _ACTIVE.get()
+    if active is not None and key in active.conversions:
+        return active.conversions[key]
     value = _convert(text, kind, target, where)
-    _remember(key, value)
+    if active is not None:
+        active.remember(key, value)
     return value
 
 

@@ -164,16 +164,17 @@ def test_hand_edited_entry_is_never_published(run_copy, forced):
     _edit_cl(entry, entry)
     if forced:
         _run(run_copy, "--forceall")
-        assert _summary(run_copy).startswith("18 cases: 18 reduced, 0 unchanged")
     else:
         other = run_copy / "cfd_exports" / OTHER
         other.write_text(other.read_text() + "\n")
         _run(run_copy)
-        assert f"{entry.relative_to(run_copy)}: cache entry fails its SHA-256 check" in (
-            run_copy / "build" / "logs" / "reduce_cases.log"
-        ).read_text()
     assert _published(run_copy)[CASE]["CL"] == before[CASE]["CL"]
     assert float(before[CASE]["CL"]) == pytest.approx(0.468, abs=5e-4)
+    log = (run_copy / "build" / "logs" / "reduce_cases.log").read_text()
+    if forced:
+        assert _summary(run_copy).startswith("18 cases: 18 reduced, 0 unchanged")
+    else:
+        assert f"{entry.relative_to(run_copy)}: cache entry fails its SHA-256 check" in log
 
 
 def test_forcerun_of_the_reduction_reduces_every_case(run_copy):
@@ -209,9 +210,9 @@ def test_units_cache_entry_set_tenfold_is_not_used(run_copy):
     document["conversions"]["0.5 ft^2|area"]["si"] *= 10
     path.write_text(json.dumps(document, indent=1))
     result = _run(run_copy)
-    assert "build/cache/units.json: entry '0.5 ft^2|area' fails its check" in result.stderr
-    assert "Nothing to be done" in result.stderr
     assert (run_copy / "fits" / "coefficients.json").read_bytes() == before
+    assert "Nothing to be done" in result.stderr
+    assert "build/cache/units.json: entry '0.5 ft^2|area' fails its check" in result.stderr
     _run(run_copy, "--forceall")  # a run with jobs stores the entry again, sealed
     assert _unit_entries(run_copy)[1]["conversions"]["0.5 ft^2|area"]["si"] == pytest.approx(
         0.5 * 0.3048**2, rel=1e-15

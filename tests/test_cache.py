@@ -18,6 +18,7 @@ from conftest import ROOT, copy_workflow, snakemake
 from tvcaero.config import load_settings
 from tvcaero.files import sha256
 from tvcaero.steps import reduce_cases_step
+from tvcaero.units import UnitCache, to_si
 
 SHIPPED = yaml.safe_load((ROOT / "config.yaml").read_text())
 CASE = "alpha5_mach0.5.frp"  # C_L = 0.468 in the bundled example
@@ -125,6 +126,37 @@ def test_cached_record_names_the_case_as_the_manifest_does_now(tmp_path):
     assert all(used.startswith(f"{CASE}, line ") for used in record["tables_used"])
     assert str(tmp_path) not in (tmp_path / "moved.json").read_text()
     assert len(list(cache.glob("*.json"))) == 2  # reused, not reduced again
+
+
+def test_temporary_file_of_a_killed_run_is_removed(tmp_path):
+    inputs = _step_inputs(tmp_path)
+    cache = tmp_path / "cache"
+    _reduce(inputs, tmp_path / "first.json", cache)
+    leftover = cache / f".{_entry_of(cache, tmp_path / CASE).name}.k1ll3d"
+    leftover.write_text("{")
+    _reduce(inputs, tmp_path / "again.json", cache)
+    assert not leftover.exists()
+    assert len(list(cache.iterdir())) == 2
+
+
+def test_unit_cache_is_used_only_inside_its_block_and_checked_on_read(tmp_path, caplog):
+    """Conversions are cached only inside ``with cache.used()`` (no global state outside it),
+    written only by save(), and an entry edited by hand is dropped with a log line."""
+    path = tmp_path / "units.json"
+    cache = UnitCache.read(path)
+    with cache.used():
+        assert to_si("72 in^2", "area", "reference.area") == pytest.approx(0.0254**2 * 72)
+    assert not path.exists()
+    assert to_si("3 ft", "length", "x") == pytest.approx(0.9144)  # outside: not cached
+    assert list(cache.conversions) == ["72 in^2|area"]
+    cache.save()
+    assert UnitCache.read(path).conversions == cache.conversions
+    document = json.loads(path.read_text())
+    document["conversions"]["72 in^2|area"]["si"] *= 10
+    path.write_text(json.dumps(document))
+    with caplog.at_level(logging.WARNING, logger="tvcaero"):
+        assert UnitCache.read(path).conversions == {}
+    assert "entry '72 in^2|area' fails its check" in caplog.text
 
 
 # --- the workflow --------------------------------------------------------------------------------

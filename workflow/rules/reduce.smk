@@ -10,7 +10,8 @@ def prepare_caches():
 
     UNIT_CACHE.save()
     dag = workflow.dag
-    if any(job.rule.name == "reduce_cases" and dag.reason(job).forced for job in dag.needrun_jobs()):
+    jobs = [job for job in dag.needrun_jobs() if job.rule.name == "reduce_cases"]
+    if any(dag.reason(job).forced for job in jobs):
         RecordCache(CASE_CACHE).clear()
 
 

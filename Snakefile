@@ -31,7 +31,7 @@ rule all:
 
 
 # Before the jobs of a real run (not a dry run): save the unit cache, drop the case cache if the
-# reduction was forced (prepare_caches in workflow/rules/reduce.smk).
+# reduction was forced (prepare_caches in workflow/rules/common.smk).
 onstart:
     prepare_caches()
 

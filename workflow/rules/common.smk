@@ -13,7 +13,7 @@ except ModuleNotFoundError as missing:
     )
 
 UNIT_CACHE = UnitCache.read("build/cache/units.json")  # no-op runs need not import pint
-with UNIT_CACHE.used():  # saved by onstart (reduce.smk), so a dry run writes nothing
+with UNIT_CACHE.used():  # saved by prepare_caches (onstart), so a dry run writes nothing
     SETTINGS = load_settings(config)
 CASES = {case.id: case for case in read_manifest(SETTINGS.manifest)}
 
@@ -70,3 +70,20 @@ def published_figure(file):
     if ext != "png":
         return path
     return report(path, caption=FIGURE_CAPTIONS[name], category="Figures")
+
+
+CASE_CACHE = "build/cache/cases"  # tvcaero.cache.RecordCache of the reductions
+
+
+def prepare_caches():
+    """Called by onstart (never in a dry run, and only when jobs are to run): save this parse's
+    unit conversions, and drop the case cache when the reduction runs because the user forced
+    it (--forceall, --forcerun reduce_cases, --force build/cases.json), so that every case is
+    reduced again rather than read back."""
+    from tvcaero.cache import RecordCache
+
+    UNIT_CACHE.save()
+    dag = workflow.dag
+    jobs = [job for job in dag.needrun_jobs() if job.rule.name == "reduce_cases"]
+    if any(dag.reason(job).forced for job in jobs):
+        RecordCache(CASE_CACHE).clear()

@@ -32,6 +32,12 @@ rule all:
         lambda wildcards: publish_targets(rules.publish.output[0], rules.republish.output[0]),
 
 
+# Before the jobs of a real run (not a dry run): save the unit cache, drop the case cache if the
+# reduction was forced (prepare_caches in workflow/rules/common.smk).
+onstart:
+    prepare_caches()
+
+
 # Snakemake keeps the process alive for up to a second after the last job (a scheduler timer);
 # the run is over here, so release it (tvcaero.steps.release_scheduler_timers).
 onsuccess:

@@ -5,7 +5,7 @@ import sys
 try:
     from tvcaero import __version__ as TVCAERO_VERSION, load_settings, read_manifest
     from tvcaero.configfile import read_config
-    from tvcaero.units import use_cache as use_unit_cache
+    from tvcaero.units import UnitCache
     from tvcaero.steps import release_scheduler_timers
 except ModuleNotFoundError as missing:
     raise WorkflowError(
@@ -13,7 +13,7 @@ except ModuleNotFoundError as missing:
         f"repository first ({missing})"
     )
 
-use_unit_cache("build/cache/units.json")  # no-op runs need not import pint
+UNIT_CACHE = UnitCache.read("build/cache/units.json")  # no-op runs need not import pint
 # config.yaml, then the files of --configfile, then --config KEY=VALUE, merged as Snakemake
 # merges them (--replace-workflow-config drops config.yaml), each read as plain data; Snakemake's
 # `config` (which the report's captions read) becomes that data.
@@ -22,7 +22,8 @@ merged_config, config_locator = read_config(
     workflow.config_settings.configfiles,
     workflow.config_settings.config,
 )
-SETTINGS = load_settings(merged_config, config_locator)
+with UNIT_CACHE.used():  # saved by prepare_caches (onstart), so a dry run writes nothing
+    SETTINGS = load_settings(merged_config, config_locator)
 config.clear()
 config.update(merged_config)
 CASES = {
@@ -88,3 +89,20 @@ def published_figure(file):
     if ext != "png":
         return path
     return report(path, caption=FIGURE_CAPTIONS[name], category="Figures")
+
+
+CASE_CACHE = "build/cache/cases"  # tvcaero.cache.RecordCache of the reductions
+
+
+def prepare_caches():
+    """Called by onstart (never in a dry run, and only when jobs are to run): save this parse's
+    unit conversions, and drop the case cache when the reduction runs because the user forced
+    it (--forceall, --forcerun reduce_cases, --force build/cases.json), so that every case is
+    reduced again rather than read back."""
+    from tvcaero.cache import RecordCache
+
+    UNIT_CACHE.save()
+    dag = workflow.dag
+    jobs = [job for job in dag.needrun_jobs() if job.rule.name == "reduce_cases"]
+    if any(dag.reason(job).forced for job in jobs):
+        RecordCache(CASE_CACHE).clear()

@@ -16,7 +16,7 @@ rule reduce_cases:
         cases=CASE_PARAMS,
         reduction=SETTINGS.reduction_params(),
         reports=SETTINGS.report_params(),
-        cache="build/cache/cases",
+        cache=CASE_CACHE,
         tvcaero_version=TVCAERO_VERSION,  # a new release reruns the steps
     script:
         "../scripts/reduce_cases.py"

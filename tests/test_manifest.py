@@ -383,10 +383,10 @@ def test_workflow_passes_defaults_and_allow_outside_to_the_manifest(tmp_path):
     result = snakemake(directory, "-n", "--configfile", "outside.yaml")
     assert result.returncode != 0
     state = "alpha_deg=0, mach=0.2, pressure_pa=101325, temperature_k=288.15"
-    assert f"line 20: the state {state} is listed twice (also on line 2)" in result.stdout
+    assert f"line 20: the state {state} is listed twice (also on line 2)" in result.stderr
     manifest.write_text(genuine + "../copy.frp,0,0.25\n")
     result = snakemake(directory, "-n")
     assert result.returncode != 0
-    assert "line 20: file '../copy.frp' is outside the manifest's folder" in result.stdout
+    assert "line 20: file '../copy.frp' is outside the manifest's folder" in result.stderr
     result = snakemake(directory, "-n", "--configfile", "outside.yaml")
     assert result.returncode == 0, result.stderr[-3000:]

@@ -272,3 +272,32 @@ def test_a_failed_run_fails_again_until_its_input_is_fixed(finished_run, tmp_pat
         result = snakemake(directory)
         assert result.returncode != 0 and message in result.stderr, result.stderr[-2000:]
         assert _digests(directory / "fits") == before
+
+
+@pytest.mark.parametrize(
+    ("edit", "message"),
+    [
+        (
+            ("cfd_exports/cases.csv", "alpha0_mach0.2.frp,0,0.2", "alpha0_mach0.2.frp,0,2"),
+            "cfd_exports/cases.csv, line 2: mach = 2.0 is outside (0, 1): the model is subsonic",
+        ),
+        (
+            ("config.yaml", "  length: 0.5 ft", "  length: 0.5 ft\n  length: 0.6 ft"),
+            "the key 'length' appears twice",
+        ),
+    ],
+)
+def test_bad_input_found_while_parsing_ends_with_its_message(tmp_path, edit, message):
+    """A bad manifest row or config key, found while Snakemake parses the workflow: the last
+    line is tvcaero's message, printed once, with no traceback under it."""
+    directory = copy_workflow(tmp_path)
+    name, old, new = edit
+    path = directory / name
+    assert old in path.read_text()
+    path.write_text(path.read_text().replace(old, new, 1))
+    result = snakemake(directory)
+    assert result.returncode == 1
+    assert result.stderr.rstrip().splitlines()[-1].startswith("Error: ")
+    assert message in result.stderr.rstrip().splitlines()[-1], result.stderr[-2000:]
+    assert (result.stdout + result.stderr).count(message) == 1
+    assert "Traceback" not in result.stderr and 'File "' not in result.stderr

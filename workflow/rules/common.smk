@@ -5,6 +5,7 @@ import sys
 try:
     from tvcaero import __version__ as TVCAERO_VERSION, load_settings, read_manifest
     from tvcaero.configfile import read_config
+    from tvcaero.failures import stop_on_bad_input
     from tvcaero.units import UnitCache
     from tvcaero.steps import release_scheduler_timers
 except ModuleNotFoundError as missing:
@@ -17,24 +18,25 @@ UNIT_CACHE = UnitCache.read("build/cache/units.json")  # no-op runs need not imp
 # config.yaml, then the files of --configfile, then --config KEY=VALUE, merged as Snakemake
 # merges them (--replace-workflow-config drops config.yaml), each read as plain data; Snakemake's
 # `config` (which the report's captions read) becomes that data.
-merged_config, config_locator = read_config(
-    None if workflow.config_settings.replace_workflow_config else "config.yaml",
-    workflow.config_settings.configfiles,
-    workflow.config_settings.config,
-)
-with UNIT_CACHE.used():  # saved by prepare_caches (onstart), so a dry run writes nothing
-    SETTINGS = load_settings(merged_config, config_locator)
-config.clear()
-config.update(merged_config)
-CASES = {
-    case.id: case
-    for case in read_manifest(
-        SETTINGS.manifest,
-        default_pressure=SETTINGS.freestream.pressure,
-        default_temperature=SETTINGS.freestream.temperature,
-        allow_outside=SETTINGS.allow_outside,
+with stop_on_bad_input():  # a bad config or manifest: its message, last, no traceback
+    merged_config, config_locator = read_config(
+        None if workflow.config_settings.replace_workflow_config else "config.yaml",
+        workflow.config_settings.configfiles,
+        workflow.config_settings.config,
     )
-}
+    with UNIT_CACHE.used():  # saved by prepare_caches (onstart): a dry run writes nothing
+        SETTINGS = load_settings(merged_config, config_locator)
+    config.clear()
+    config.update(merged_config)
+    CASES = {
+        case.id: case
+        for case in read_manifest(
+            SETTINGS.manifest,
+            default_pressure=SETTINGS.freestream.pressure,
+            default_temperature=SETTINGS.freestream.temperature,
+            allow_outside=SETTINGS.allow_outside,
+        )
+    }
 
 
 

@@ -12,8 +12,11 @@ from __future__ import annotations
 import atexit
 import re
 import sys
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
 from pathlib import Path
+
+from .errors import TvcaeroError
 
 #: In Snakemake's run log, the log file of a failed job ("log: build/logs/x.log (check …)").
 _FAILED_LOG = re.compile(r"^\s*log: (\S+) \(check log file", re.MULTILINE)
@@ -53,3 +56,15 @@ def print_failure(run_logs: str | Path | Sequence[str | Path] | None) -> None:
     if messages:
         text = "\n" + "\n".join(f"Error: {message}" for message in messages)
         atexit.register(print, text, file=sys.stderr, flush=True)
+
+
+@contextmanager
+def stop_on_bad_input() -> Iterator[None]:
+    """Around the Snakefile's parse-time reading of the config and the manifest: a bad input
+    ends the run with tvcaero's message as its last line and exit status 1, not under the
+    traceback Snakemake prints for an exception raised while it parses the workflow."""
+    try:
+        yield
+    except TvcaeroError as error:
+        print(f"Error: {error}", file=sys.stderr, flush=True)
+        raise SystemExit(1) from None

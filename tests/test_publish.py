@@ -90,25 +90,30 @@ def _publish_command(tmp_path: Path, products: dict[str, Path], log: Path | None
 
 
 def test_killed_publish_leaves_the_old_or_the_new_set_exactly(tmp_path):
-    """SIGKILL the publish process at 50 random moments across its run (0 to 1.5 times its
-    measured duration): each time fits/ is exactly the old or the new set, no temp file is in
-    it, and the next publish cleans up and gives the new set."""
+    """SIGKILL the publish process at 50 random moments across its run (0 to 1.2 times its
+    longest measured duration, and 5 more at 3 times it, when it has surely finished): each
+    time fits/ is exactly the old or the new set, no temp file is in it, and the next publish
+    cleans up and gives the new set."""
     products, old, new = _sets(tmp_path)
     command = _publish_command(tmp_path, products)
-    start = time.perf_counter()
-    subprocess.run(command, cwd=tmp_path, check=True)
-    duration = time.perf_counter() - start
+    durations = []
+    for _ in range(3):  # the longest of three: a loaded machine slows every run
+        start = time.perf_counter()
+        subprocess.run(command, cwd=tmp_path, check=True)
+        durations.append(time.perf_counter() - start)
+    duration = max(durations)
     assert _digests(tmp_path / "fits") == new
     rng = random.Random(10)
+    moments = [rng.uniform(0, 1.2 * duration) for _ in range(50)] + [3 * duration] * 5
     outcomes = set()
-    for _ in range(50):
+    for moment in moments:
         shutil.rmtree(tmp_path / "fits")
         for name, source in products.items():  # back to the old set
             (tmp_path / "fits" / name).parent.mkdir(parents=True, exist_ok=True)
             (tmp_path / "fits" / name).write_bytes(source.read_bytes().replace(b"new", b"old"))
         old = _digests(tmp_path / "fits")
         process = subprocess.Popen(command, cwd=tmp_path)
-        time.sleep(rng.uniform(0, 1.5 * duration))
+        time.sleep(moment)
         process.send_signal(signal.SIGKILL)
         process.wait()
         found = _digests(tmp_path / "fits")

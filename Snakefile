@@ -38,14 +38,14 @@ onstart:
     prepare_caches()
 
 
-# Snakemake keeps the process alive for up to a second after the last job (a scheduler timer);
-# the run is over here, so release it (tvcaero.steps.release_scheduler_timers).
+# Snakemake keeps the process alive for up to a second after the last job (its scheduler's
+# timer); the run is over here, so release it (tvcaero.snakemake_timer).
 onsuccess:
-    release_scheduler_timers()
+    release_exit_timer(workflow.scheduler)
 
 
 onerror:
-    release_scheduler_timers()
+    release_exit_timer(workflow.scheduler)
     # the next run runs every step again, so the same bad input fails again
     forget_publish([*rules.reduce_cases.output, *rules.products.output, *rules.publish.output])
     print_failure(log)  # tvcaero's message of each failed job, as the last lines

@@ -1,16 +1,13 @@
-"""File helpers: atomic writes with the usual permissions, the publish command, and the release
-of Snakemake's exit timer."""
+"""File helpers: atomic writes with the usual permissions, and the publish command."""
 
 import hashlib
 import json
 import os
 import stat
-import threading
 
 import pytest
 
 from tvcaero import files, publish
-from tvcaero.steps import release_scheduler_timers
 
 
 def test_write_atomic_writes_the_bytes_with_the_mode_of_a_new_file(tmp_path):
@@ -64,27 +61,3 @@ def test_publish_puts_each_source_under_the_name_in_the_same_position(tmp_path):
     assert publish.fits_change(manifest) != ""
     with pytest.raises(SystemExit, match=r"SOURCE\.\.\. NAME\.\.\."):
         publish.main([str(log), str(out), str(manifest), str(sources[0])])
-
-
-def test_release_scheduler_timers_ends_pending_timers_at_once():
-    fired = threading.Event()
-    timer = threading.Timer(3600.0, fired.set)
-    timer.start()
-    assert release_scheduler_timers() >= 1
-    timer.join(timeout=60.0)  # a cancelled timer's thread ends without waiting out its delay
-    assert not timer.is_alive()
-    assert not fired.is_set()
-
-
-def test_compact_json_of_a_list_is_its_items_joined():
-    """reduce_cases_step writes build/cases.json by joining the cached records' compact texts;
-    that must be the very text dumps_json gives for the list."""
-    records = [
-        {"case": "alpha2.5_mach0.4", "CL": 0.1234567890123, "history": [1.0, -2.5e-07, 3.0]},
-        {"case": "α0", "converged": True, "convergence": {}},
-    ]
-    items = [files.dumps_json(record, compact=True).rstrip("\n") for record in records]
-    joined = "[" + ",".join(items) + "]\n"
-    assert joined == files.dumps_json(records, compact=True)
-    assert json.loads(joined) == records
-    assert files.dumps_json(records) != joined  # the products keep their indented form

@@ -58,7 +58,6 @@ def _fit(name: str) -> FitResult:
             f"alpha = 0 ({name} is zero there by symmetry)" if MODELS[name].odd_in_alpha else None
         ),
         nfev=12,
-        method="leastsq",
     )
 
 

@@ -25,15 +25,9 @@ PRODUCTS = sorted(
 
 
 def _planned_jobs(directory: Path) -> list[str]:
-    """(rule, case) of every job a dry run would execute."""
+    """The rule of every job a dry run would execute (the rules have no wildcards)."""
     output = snakemake(directory, "--dry-run").stdout
-    jobs = []
-    for block in re.split(r"\n(?=(?:local)?rule \w+:)", output):
-        match = re.match(r"(?:local)?rule (\w+):", block)
-        if match:
-            case = re.search(r"wildcards: case=(\S+)", block)
-            jobs.append(f"{match.group(1)}:{case.group(1)}" if case else match.group(1))
-    return sorted(jobs)
+    return sorted(re.findall(r"^(?:local)?rule (\w+):", output, flags=re.MULTILINE))
 
 
 @pytest.fixture

@@ -6,7 +6,7 @@ try:
     from tvcaero import __version__ as TVCAERO_VERSION, load_settings, read_manifest
     from tvcaero.configfile import read_config
     from tvcaero.units import UnitCache
-    from tvcaero.steps import release_scheduler_timers
+    from tvcaero.snakemake_timer import release_exit_timer
 except ModuleNotFoundError as missing:
     raise WorkflowError(
         "the tvcaero package is not installed in this Python; run 'pip install -e .' in the "

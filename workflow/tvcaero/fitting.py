@@ -39,7 +39,6 @@ class FitResult:
     max_relative_error_percent: float
     error_excludes: str | None
     nfev: int
-    method: str
 
     def predict(self, alpha, mach):
         return evaluate(MODELS[self.name], self.values, alpha, mach)
@@ -81,7 +80,6 @@ def fit_coefficient(name: str, alpha, mach, data, files: Sequence[str] = ()) -> 
         n_points=len(data),
         **_errors(spec, evaluate(spec, values, alpha, mach), alpha, data),
         nfev=int(result.nfev),
-        method="leastsq",
     )
 
 

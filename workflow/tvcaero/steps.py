@@ -383,24 +383,6 @@ def _timed(part: str) -> Iterator[None]:
     log.info("time of %s: %.3f s", part, time.perf_counter() - start)
 
 
-def release_scheduler_timers() -> int:
-    """Cancel the pending :class:`threading.Timer` threads at the end of a Snakemake run and
-    return how many there were.
-
-    Snakemake 9's scheduler (``JobScheduler._schedule_reevalutation``) starts a non-daemon
-    1-second timer after every scheduling round, so a run that executed any job waits up to a
-    second after its last job before the process can exit (about 1 s of a 5 s cold run; see
-    bench/bench_workflow.py). Called from the workflow's ``onsuccess``/``onerror`` handlers,
-    when no job is left to schedule.
-    """
-    import threading
-
-    timers = [t for t in threading.enumerate() if isinstance(t, threading.Timer)]
-    for timer in timers:
-        timer.cancel()
-    return len(timers)
-
-
 def run_logged(log_file: str, step: Callable[..., None], *args: Any, **kwargs: Any) -> None:
     """Run `step` logging everything to `log_file` and warnings and errors to stderr; exit 1
     with the error's message (one per bad input) when the input is bad."""

@@ -2,9 +2,11 @@
 
 Each figure is measured in this run, on this machine, side by side with its reference:
 
-1. cold run of the bundled example (``snakemake --forceall``) against the floor, a no-op run
-   of the same workflow plus ``python -c "import pandas, lmfit, matplotlib.pyplot"``
-   (target: cold ≤ 2× floor);
+1. cold run of the bundled example from nothing (no ``fits/``, ``build/`` or ``.snakemake/``:
+   every case is parsed and reduced) against the floor, a no-op run of the same workflow in a
+   process that also imports pandas, lmfit and matplotlib.pyplot (target: ≤ 1.5× the floor),
+   with where its time goes; and the forced rerun (``snakemake --forceall``, the reductions
+   from the cache), also without the exit-timer release (``--no-hooks``);
 2. no-op run against a no-op run of a one-rule Snakefile (target ≤ 1.3×);
 3. the rerun after one of the 18 exports was touched (new mtime, same bytes) and after one
    case got a new CFD result (new numbers), against the cold run (target ≤ 0.8×);
@@ -61,6 +63,25 @@ def run(command: list[str], cwd: Path) -> tuple[float, int]:
 
 def snakemake(directory: Path, *args: str) -> float:
     return run([sys.executable, "-m", "snakemake", "--cores", "2", "--quiet", *args], directory)[0]
+
+
+#: The floor: a no-op run of the workflow in a process that has imported the products job's
+#: libraries, the least any run that fits and draws must cost.
+_FLOOR = (
+    "import sys; import pandas, lmfit, matplotlib.pyplot; from snakemake.cli import main; "
+    "main(['--cores', '2', '--quiet'])"
+)
+
+
+def floor(directory: Path) -> float:
+    return run([sys.executable, "-c", _FLOOR], directory)[0]
+
+
+def from_nothing(directory: Path) -> float:
+    """A cold run of `directory` with no results, build files or Snakemake state left."""
+    for name in ("fits", "build", ".snakemake"):
+        shutil.rmtree(directory / name, ignore_errors=True)
+    return snakemake(directory)
 
 
 def copy_workflow(target: Path) -> Path:
@@ -132,27 +153,29 @@ def example_runs(scratch: Path, repeats: int = 5) -> None:
         runs.setdefault(name, []).append(time_taken)
 
     for repeat in range(1, repeats + 1):
+        measure("from nothing", from_nothing(directory))
+        splits.append((runs["from nothing"][-1], step_times(directory)))
+        measure("floor", floor(directory))
         measure("cold", snakemake(directory, "--forceall"))
-        splits.append((runs["cold"][-1], step_times(directory)))
         measure("cold without the exit fix", snakemake(directory, "--forceall", "--no-hooks"))
         measure("no-op", snakemake(directory))
         measure("one-rule no-op", snakemake(one_rule))
-        imports = [sys.executable, "-c", "import pandas, lmfit, matplotlib.pyplot"]
-        measure("imports", run(imports, directory)[0])
         export.touch()  # a new mtime, the same bytes: Snakemake's checksum sees no change
         measure("touched", snakemake(directory))
         new_cfd_result(directory / "cfd_exports", "force tables", repeat)
         measure("changed", snakemake(directory))
     best = {name: min(times) for name, times in runs.items()}
-    cold, noop = best["cold"], best["no-op"]
-    floor = noop + best["imports"]
+    cold, noop, nothing = best["cold"], best["no-op"], best["from nothing"]
     print(
-        f"cold run {cold:.2f} s; floor {floor:.2f} s (no-op {noop:.2f} s + imports "
-        f"{best['imports']:.2f} s): ratio {cold / floor:.2f} (target <= 2)"
+        f"cold run from nothing {nothing:.2f} s; floor {best['floor']:.2f} s (a no-op run "
+        f"importing pandas, lmfit, matplotlib.pyplot; no-op alone {noop:.2f} s): ratio "
+        f"{nothing / best['floor']:.2f} (target <= 1.5)"
     )
+    total, times = min(splits)
+    print(f"  fastest cold run from nothing, split: {split_text(times, total)}")
     print(
-        f"  without releasing Snakemake's exit timer (--no-hooks): "
-        f"{best['cold without the exit fix']:.2f} s"
+        f"forced rerun (--forceall, reductions from the cache) {cold:.2f} s; without "
+        f"releasing Snakemake's exit timer (--no-hooks) {best['cold without the exit fix']:.2f} s"
     )
     print(
         f"no-op run {noop:.2f} s; one-rule no-op {best['one-rule no-op']:.2f} s: ratio "
@@ -163,8 +186,6 @@ def example_runs(scratch: Path, repeats: int = 5) -> None:
         f"{best['changed']:.2f} s; cold {cold:.2f} s: ratios {best['touched'] / cold:.2f} and "
         f"{best['changed'] / cold:.2f} (target <= 0.8)"
     )
-    total, times = min(splits)
-    print(f"fastest cold run split: {split_text(times, total)}")
 
 
 #: The example's two forms: the extra Snakemake arguments that select each.

@@ -7,7 +7,7 @@ try:
     from tvcaero.configfile import read_config
     from tvcaero.failures import stop_on_bad_input
     from tvcaero.units import UnitCache
-    from tvcaero.steps import release_scheduler_timers
+    from tvcaero.snakemake_timer import release_exit_timer
 except ModuleNotFoundError as missing:
     raise WorkflowError(
         "the tvcaero package is not installed in this Python; run 'pip install -e .' in the "

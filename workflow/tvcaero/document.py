@@ -1,0 +1,390 @@
+"""The coefficients file, ``fits/coefficients.json``: what other tools read.
+
+Built from plain values only (no pickles) and checked against the published schema,
+``workflow/schemas/coefficients.schema.json``, before it is written. The document says in words
+what every number means: units, reference quantities, signs, the fitted range and where each
+input came from.
+"""
+
+from __future__ import annotations
+
+import codecs
+import json
+import math
+from importlib import metadata
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+from ..errors import CoefficientsFileError
+from ..files import SCHEMA_DIR
+from ..models import MODELS, denominator_pole
+
+if TYPE_CHECKING:  # the evaluator imports this module: keep lmfit out of its imports
+    from ..fitting import FitResult
+
+SCHEMA_VERSION = "1.2.0"
+#: The versions this tvcaero reads. 1.1.0 files have no ``validity.max_mach``: they are read
+#: with :data:`DEFAULT_MAX_MACH`, the config default, and checked against it like a new file.
+READABLE_SCHEMA_VERSIONS = ("1.1.0", SCHEMA_VERSION)
+#: config ``model.max_mach`` when it is not set, and the limit of files older than 1.2.0.
+DEFAULT_MAX_MACH = 0.9
+#: The deepest nesting of objects and arrays a coefficients file has (coefficients → CL →
+#: covariance → row is 5 levels below the document) with room to grow; deeper is refused before
+#: anything recurses into it.
+MAX_NESTING = 8
+COEFFICIENTS_SCHEMA = SCHEMA_DIR / "coefficients.schema.json"
+
+#: The libraries whose versions can change the products' bytes (fits, tables, figures).
+PROVENANCE_PACKAGES = ("lmfit", "matplotlib", "numpy", "pandas", "scipy")
+
+CONVENTIONS = {
+    "alpha": "angle of attack [deg]; positive tilts the flow toward the lift direction",
+    "lift": "CL: force normal to the freestream, positive in the lift direction",
+    "drag": "CD: force along the freestream, positive downstream (wind axes, not body axial)",
+    "pitching_moment": (
+        "CM: moment about reference.moment_center, about the axis freestream x lift; positive "
+        "when it restores toward alpha = 0 (nose down for positive alpha), the paper's sign. "
+        "Standard body-axis consumers (RocketPy, JSBSim, DATCOM: Cm positive nose up) use -CM"
+    ),
+    "normalisation": "CL = L/(q S_ref), CD = D/(q S_ref), CM = M/(q S_ref d), q = 0.5 gamma p M^2",
+    "rates": (
+        "pitch rate q and roll rate p in rad/s; CM_q is positive (restoring) for a positive "
+        "(nose-up) q; the roll-damping term Cl_p has the sign opposite to p (the rolling moment "
+        "opposes the roll, whichever roll direction p counts as positive). The rate terms use "
+        "the same S_ref and d as the static coefficients"
+    ),
+    "negative_alpha": (
+        "the fits use alpha >= 0; for negative alpha the models are extended by symmetry: "
+        "CL and CM are odd in alpha, CD is even (its formula uses abs(alpha), and the C term of "
+        "CM uses C*abs(alpha))"
+    ),
+}
+
+
+def coefficients_document(
+    fits: dict[str, FitResult],
+    cases: list[dict[str, Any]],
+    reference: dict[str, Any],
+    reference_text: dict[str, Any],
+    half_domain: bool,
+    dynamic: dict[str, Any],
+    convergence: dict[str, Any],
+    max_mach: float = DEFAULT_MAX_MACH,
+) -> dict[str, Any]:
+    """The coefficients document for `fits`, fitted to `cases` (the per-case records), with
+    the damping block `dynamic` (:func:`dynamic_block`) and config ``model.max_mach``, the
+    highest Mach number the evaluator accepts."""
+    alphas = [c["alpha_deg"] for c in cases]
+    machs = [c["mach"] for c in cases]
+    return {
+        "schema_version": SCHEMA_VERSION,
+        "description": (
+            "Static aerodynamic coefficient models fitted to CFD cases by tvcaero "
+            "(modified Prandtl-Glauert regressions of Negandhi et al., Eqs 3, 4 and 6)"
+        ),
+        "variables": {
+            "alpha": {"unit": "deg", "description": "angle of attack"},
+            "mach": {"unit": "1", "description": "freestream Mach number, subsonic"},
+        },
+        "coefficients": {name: _coefficient(fits[name]) for name in MODELS},
+        "reference": {
+            "area": {
+                "value": reference["area"],
+                "unit": "m^2",
+                "as_configured": reference_text["area"],
+                "symbol": "S_ref",
+            },
+            "length": {
+                "value": reference["length"],
+                "unit": "m",
+                "as_configured": reference_text["length"],
+                "symbol": "d",
+            },
+            "moment_center": {
+                "value": list(reference["moment_center"]),
+                "unit": "m",
+                "as_configured": reference_text["moment_center"],
+                "frame": "the CFD export's coordinates",
+            },
+        },
+        "dynamic": dynamic,
+        "conventions": CONVENTIONS,
+        "validity": {
+            "alpha_deg": {"min": min(alphas), "max": max(alphas)},
+            "mach": {"min": min(machs), "max": max(machs)},
+            "max_mach": max_mach,
+            "note": (
+                "the fitted range; outside it the models are extrapolations. No Mach number "
+                "above max_mach (config model.max_mach) is evaluated"
+            ),
+        },
+        "provenance": {
+            "tvcaero_version": _version("tvcaero"),
+            "packages": {p: _version(p) for p in PROVENANCE_PACKAGES},
+            "fit_method": "lmfit leastsq, unweighted, on the coefficients",
+            "half_domain": half_domain,
+            "convergence": convergence_summary(cases, convergence),
+            "inputs": [
+                {"case": c["case"], "file": c["file"], "sha256": c["sha256"]} for c in cases
+            ],
+        },
+    }
+
+
+DAMPING_FORMULAS = {
+    "CN_alpha_fins": (
+        "2*pi*(s**2/S_ref) / (1 + sqrt(1 + ((1 - mach**2) * (s**2/(A_fin*cos(sweep_mid_chord)))**2)"
+        "))  [1/rad]; times N/2 if options.fin_count_factor; times 1 + r_t/(s + r_t) if "
+        "options.body_interference (corrected paper Eq 11)"
+    ),
+    "x_AC": "x_l - c_r + y_bar*x_t/s + c_bar/4 - x_cg  [m] (corrected paper Eq 9)",
+    "alpha_q": "atan(q*x_AC/V)  [rad], q in rad/s, V in m/s (paper Eq 10)",
+    "CL_q": "CN_alpha_fins * alpha_q (paper Eq 12)",
+    "CM_q": "(x_AC/d) * CL_q; positive (restoring) for a nose-up q (paper Eq 13)",
+    "Cl_p": (
+        "-(2*pi/sqrt(1 - mach**2)) * N * p * roll_damping_sum / (S_ref*d*V); opposes p "
+        "(corrected paper Eq 14, referenced to S_ref*d: half the paper's (S_ref/2)*d value)"
+    ),
+    "totals": "CL_total = CL + CL_q; CD_total = CD; CM_total = CM + CM_q; Cl_total = Cl_p "
+    "(paper Eqs 1a-1d)",
+}
+
+
+def dynamic_block(
+    geometry: dict[str, Any], geometry_text: dict[str, Any], options: dict[str, bool]
+) -> dict[str, Any]:
+    """The damping inputs: fin geometry [m], options, derived constants and formulas, so that a
+    consumer needs nothing but the JSON to evaluate Eqs 7–14."""
+    from math import degrees
+
+    from .. import damping
+
+    fin = fin_geometry(geometry)
+    derived = {
+        "taper_ratio": {"value": fin.taper_ratio, "unit": "1", "symbol": "lambda"},
+        "fin_area": {"value": fin.fin_area, "unit": "m^2", "symbol": "A_fin"},
+        "mac_spanwise_position": {
+            "value": damping.mac_spanwise_position(fin.span, fin.taper_ratio),
+            "unit": "m",
+            "symbol": "y_bar",
+        },
+        "mean_aerodynamic_chord": {
+            "value": damping.mean_aerodynamic_chord(fin.root_chord, fin.taper_ratio),
+            "unit": "m",
+            "symbol": "c_bar",
+        },
+        "aerodynamic_center_arm": {
+            "value": damping.aerodynamic_center_arm(fin, geometry["cg_from_nose"]),
+            "unit": "m",
+            "symbol": "x_AC",
+            "note": "from the CG at cg_from_nose aft to the fins' aerodynamic centre",
+        },
+        "mid_chord_sweep": {
+            "value": degrees(damping.mid_chord_sweep(fin)),
+            "unit": "deg",
+            "symbol": "sweep_mid_chord",
+        },
+        "roll_damping_sum": {
+            "value": damping.roll_damping_sum(fin),
+            "unit": "m^4",
+            "symbol": "roll_damping_sum",
+        },
+    }
+    lengths = {
+        key: {"value": geometry[key], "unit": "m", "as_configured": geometry_text[key]}
+        for key in geometry
+        if key not in ("fin_count", "nose_tip")
+    }
+    nose_tip = {
+        "value": list(geometry["nose_tip"]),
+        "unit": "m",
+        "as_configured": geometry_text["nose_tip"],
+        "frame": "the CFD export's coordinates; cg_from_nose is derived from it and "
+        "reference.moment_center along the freestream direction at alpha = 0",
+    }
+    return {
+        "geometry": {"fin_count": geometry["fin_count"], "nose_tip": nose_tip, **lengths},
+        "options": dict(options),
+        "derived": derived,
+        "formulas": DAMPING_FORMULAS,
+        "reference": "every coefficient uses reference.area (S_ref) and reference.length (d)",
+    }
+
+
+def fin_geometry(geometry: dict[str, Any]):
+    """The :class:`~tvcaero.damping.FinGeometry` of a geometry mapping in SI."""
+    from ..damping import FinGeometry
+
+    return FinGeometry(
+        fin_count=int(geometry["fin_count"]),
+        root_chord=geometry["root_chord"],
+        tip_chord=geometry["tip_chord"],
+        span=geometry["span"],
+        leading_edge_sweep_length=geometry["leading_edge_sweep_length"],
+        body_radius_at_fins=geometry["body_radius_at_fins"],
+        fin_trailing_edge_from_nose=geometry["fin_trailing_edge_from_nose"],
+    )
+
+
+def convergence_summary(cases: list[dict[str, Any]], settings: dict[str, Any]) -> dict[str, Any]:
+    """The convergence check over the cases: settings, how many had report-file histories,
+    which were kept although unconverged, and the largest drift."""
+    checked = [c for c in cases if c["convergence"]]
+    drifts = [s["drift"] for c in checked for s in c["convergence"].values()]
+    return {
+        "window": settings["window"],
+        "max_relative_drift": settings["max_relative_drift"],
+        "on_failure": settings["on_failure"],
+        "cases_with_histories": len(checked),
+        "unconverged_cases": [c["case"] for c in checked if not c["converged"]],
+        "largest_drift": max(drifts) if drifts else None,
+    }
+
+
+def _coefficient(fit: FitResult) -> dict[str, Any]:
+    spec = MODELS[fit.name]
+    return {
+        "formula": spec.formula,
+        "equation": spec.equation,
+        "symmetry": "odd in alpha" if spec.odd_in_alpha else "even in alpha",
+        "parameters": {
+            p: {"value": fit.values[p], "stderr": fit.stderr[p], "unit": spec.parameter_units[p]}
+            for p in spec.parameters
+        },
+        "covariance": fit.covariance,
+        "correlation": fit.correlation,
+        "parameter_order": list(spec.parameters),
+        "n_points": fit.n_points,
+        "mre_percent": fit.mre_percent,
+        "max_relative_error_percent": fit.max_relative_error_percent,
+        "n_error_points": fit.n_error_points,
+        "error_excludes": fit.error_excludes,
+        "nfev": fit.nfev,
+    }
+
+
+def validate_coefficients(document: Any, source: str = "coefficients document") -> None:
+    """Raise :class:`CoefficientsFileError` listing every way `document` breaks the schema, or
+    naming what a schema cannot check: a number that is not finite, nesting deeper than
+    :data:`MAX_NESTING`, a fitted range outside [0, max_mach], a Prandtl–Glauert denominator
+    with a zero at or below max_mach."""
+    import jsonschema
+
+    _check_numbers(document, source)
+    schema = json.loads(COEFFICIENTS_SCHEMA.read_text())
+    errors = sorted(
+        jsonschema.Draft202012Validator(schema).iter_errors(document), key=lambda e: list(e.path)
+    )
+    if errors:
+        listed = "\n".join(
+            f"  - {'/'.join(map(str, e.path)) or '(top level)'}: {e.message}" for e in errors
+        )
+        raise CoefficientsFileError(
+            f"{source} does not match {COEFFICIENTS_SCHEMA.name} (schema version "
+            f"{SCHEMA_VERSION}):\n{listed}"
+        )
+    _check_ranges(document, source)
+    _check_poles(document, source)
+
+
+def max_mach(document: dict[str, Any]) -> float:
+    """The highest Mach number `document` may be evaluated at (schema 1.1.0: the default)."""
+    return document["validity"].get("max_mach", DEFAULT_MAX_MACH)
+
+
+def _check_numbers(document: Any, source: str) -> None:
+    """Every number finite, nothing nested deeper than :data:`MAX_NESTING` (an iterative walk:
+    a deep document must not raise RecursionError here)."""
+    bad = []
+    stack = [(document, ())]
+    while stack:
+        value, path = stack.pop()
+        if isinstance(value, float) and not math.isfinite(value):
+            bad.append(f"  - {'/'.join(path)}: {value!r}")
+        elif isinstance(value, dict | list):
+            if len(path) >= MAX_NESTING:
+                raise CoefficientsFileError(_too_deep(source, f"more than {MAX_NESTING}"))
+            items = value.items() if isinstance(value, dict) else enumerate(value)
+            stack.extend((item, (*path, str(key))) for key, item in items)
+    if bad:
+        raise CoefficientsFileError(
+            f"{source}: numbers that are not finite (a coefficients file holds finite numbers "
+            "only; JSON has no NaN or Infinity):\n" + "\n".join(sorted(bad))
+        )
+
+
+def _too_deep(source: object, levels: str) -> str:
+    return (
+        f"{source}: objects and arrays nested {levels} levels deep; a coefficients file has at "
+        f"most {MAX_NESTING}: this is not a tvcaero coefficients file"
+    )
+
+
+def _check_ranges(document: dict[str, Any], source: str) -> None:
+    """The fitted ranges are ranges, and the Mach range lies in [0, max_mach]."""
+    validity = document["validity"]
+    limit = max_mach(document)
+    for name in ("alpha_deg", "mach"):
+        low, high = validity[name]["min"], validity[name]["max"]
+        if low > high:
+            raise CoefficientsFileError(
+                f"{source}: validity/{name}: min {low!r} is above max {high!r}"
+            )
+    low, high = validity["mach"]["min"], validity["mach"]["max"]
+    if low < 0 or high > limit:
+        raise CoefficientsFileError(
+            f"{source}: validity/mach: the fitted range {low!r} to {high!r} leaves [0, "
+            f"max_mach = {limit!r}]: set config model.max_mach (below 1) at or above the "
+            "highest Mach of the CFD cases and rerun snakemake"
+        )
+
+
+def _check_poles(document: dict[str, Any], source: str) -> None:
+    """No Prandtl–Glauert denominator B + √(1 − M²) (Eqs 3, 6) is zero for M in [0, max_mach]:
+    the model would be infinite there and change sign beyond."""
+    limit = max_mach(document)
+    for name, spec in MODELS.items():
+        if spec.denominator is None:
+            continue
+        b = document["coefficients"][name]["parameters"][spec.denominator]["value"]
+        pole = denominator_pole(b)
+        if pole is not None and pole <= limit:
+            raise CoefficientsFileError(
+                f"{source}: coefficients/{name}: the denominator {spec.denominator} + "
+                f"sqrt(1 - mach**2) of {spec.equation} is zero at Mach {pole:.6g} "
+                f"({spec.denominator} = {b!r}), inside the range [0, max_mach = {limit!r}] the "
+                f"model may be evaluated in: {name} is infinite there. Check the fit (the CFD "
+                f"cases), or set config model.max_mach below {pole:.6g} and rerun snakemake"
+            )
+
+
+def _version(package: str) -> str:
+    try:
+        return metadata.version(package)
+    except metadata.PackageNotFoundError:
+        return "unknown"
+
+
+def load_json(path: str | Path) -> Any:
+    """Read a JSON file, with one :class:`CoefficientsFileError` naming it if it is not UTF-8
+    JSON (RFC 8259: a BOM is ignored): binary, UTF-16, broken or too deeply nested."""
+    data = Path(path).read_bytes()
+    if b"\x00" in data or data.startswith((codecs.BOM_UTF16_LE, codecs.BOM_UTF16_BE)):
+        raise CoefficientsFileError(
+            f"{path}: not a text file in UTF-8 (it has NUL bytes or a UTF-16 byte-order mark: "
+            "binary, or UTF-16 text); JSON files are UTF-8"
+        )
+    try:
+        text = data.decode("utf-8-sig")
+    except UnicodeDecodeError as e:
+        line = data.count(b"\n", 0, e.start) + 1
+        raise CoefficientsFileError(
+            f"{path}, line {line}: not UTF-8 text (byte {e.start} is {data[e.start]:#04x}): "
+            "binary, or another encoding; JSON files are UTF-8"
+        ) from None
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError as e:
+        raise CoefficientsFileError(f"{path}, line {e.lineno}: not valid JSON ({e.msg})") from e
+    except RecursionError:
+        raise CoefficientsFileError(_too_deep(path, "too many")) from None

@@ -46,6 +46,7 @@ onsuccess:
 
 onerror:
     release_scheduler_timers()
-    # the next run runs every step again, so the same bad input fails again
+    # the next run runs every step again, so the same bad input fails again (the figures
+    # folder, a directory() output, is removed with its files)
     forget_publish([*rules.reduce_cases.output, *rules.products.output, *rules.publish.output])
     print_failure(log)  # tvcaero's message of each failed job, as the last lines

@@ -21,7 +21,7 @@ import json, sys, time
 from pathlib import Path
 import pandas as pd
 from tvcaero import figures
-from tvcaero.steps import CASE_COLUMNS
+from tvcaero.tables import CASE_COLUMNS
 fits = Path(sys.argv[1])
 document = json.loads((fits / "coefficients.json").read_text())
 cases = pd.read_csv(fits / "cases.csv").rename(columns={v: k for k, v in CASE_COLUMNS.items()})

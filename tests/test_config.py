@@ -13,6 +13,7 @@ import pytest
 from conftest import ROOT, snakemake
 from tvcaero.config import load_settings
 from tvcaero.configfile import read_config
+from tvcaero.document import reference_block
 from tvcaero.errors import ConfigError
 
 SHIPPED_TEXT = (ROOT / "config.yaml").read_text()
@@ -212,10 +213,10 @@ def test_overrides_merge_as_snakemake_merges_them(tmp_path):
 def test_cg_from_nose_is_derived_from_the_nose_tip():
     """Shipped: nose at the origin, moment centre 5 ft aft along +x: x_CG = 60 in."""
     settings = load_settings(copy.deepcopy(SHIPPED))
-    assert settings.geometry["cg_from_nose"] == pytest.approx(60 * INCH, rel=1e-12)
-    assert settings.geometry["nose_tip"] == [0.0, 0.0, 0.0]
+    assert settings.geometry.cg_from_nose == pytest.approx(60 * INCH, rel=1e-12)
+    assert settings.geometry.nose_tip == (0.0, 0.0, 0.0)
     moved = load_settings(_config(**{"geometry.nose_tip": ["-1 ft", "0 ft", "0 ft"]}))
-    assert moved.geometry["cg_from_nose"] == pytest.approx(6 * FT, rel=1e-12)
+    assert moved.geometry.cg_from_nose == pytest.approx(6 * FT, rel=1e-12)
 
 
 def test_cg_along_a_tilted_body_axis():
@@ -228,7 +229,7 @@ def test_cg_along_a_tilted_body_axis():
             }
         )
     )
-    assert settings.geometry["cg_from_nose"] == pytest.approx(5.0, rel=1e-12)
+    assert settings.geometry.cg_from_nose == pytest.approx(5.0, rel=1e-12)
 
 
 @pytest.mark.parametrize(
@@ -275,11 +276,10 @@ def test_equal_quantities_give_identical_settings():
         )
     )
     assert repr(a) == repr(b)
-    assert a.reference_text == {
-        "area": "0.04645152 m^2",
-        "length": "0.1524 m",
-        "moment_center": ["1.524 m", "0 m", "0 m"],
-    }
+    block = reference_block(a.reference)
+    assert block == reference_block(b.reference)
+    texts = [block[key]["as_configured"] for key in ("area", "length", "moment_center")]
+    assert texts == ["0.04645152 m^2", "0.1524 m", ["1.524 m", "0 m", "0 m"]]
 
 
 @pytest.mark.parametrize(

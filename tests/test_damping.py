@@ -20,8 +20,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from tvcaero import damping
+from tvcaero.config import DampingOptions, Geometry
 from tvcaero.damping import FinGeometry, FinSetDamping
-from tvcaero.export import dynamic_block
+from tvcaero.document import dynamic_block
 
 FT = 0.3048  # m
 INCH = 0.0254  # m
@@ -326,20 +327,10 @@ def test_example_geometry_by_hand():
 
 
 def test_dynamic_block_derived_values_by_hand():
-    """export.dynamic_block writes the hand values above into the JSON's derived block."""
-    geometry = {
-        "fin_count": 4,
-        "root_chord": 8 * INCH,
-        "tip_chord": 4 * INCH,
-        "span": 6 * INCH,
-        "leading_edge_sweep_length": 4 * INCH,
-        "body_radius_at_fins": 3 * INCH,
-        "fin_trailing_edge_from_nose": 96 * INCH,
-        "cg_from_nose": 60 * INCH,
-        "nose_tip": [0.0, 0.0, 0.0],
-    }
-    text = {k: "x" for k in geometry}
-    block = dynamic_block(geometry, text, {"fin_count_factor": True, "body_interference": True})
+    """document.dynamic_block writes the hand values above into the JSON's derived block."""
+    fins = FinGeometry(4, 8 * INCH, 4 * INCH, 6 * INCH, 4 * INCH, 3 * INCH, 96 * INCH)
+    geometry = Geometry(fins=fins, nose_tip=(0.0, 0.0, 0.0), cg_from_nose=60 * INCH)
+    block = dynamic_block(geometry, DampingOptions(fin_count_factor=True, body_interference=True))
     derived = {k: v["value"] for k, v in block["derived"].items()}
     assert derived["taper_ratio"] == 0.5
     assert derived["fin_area"] == pytest.approx(36 * INCH**2, rel=1e-12)

@@ -16,7 +16,8 @@ from conftest import ROOT
 from tvcaero import figures
 from tvcaero.fitting import evaluate
 from tvcaero.models import MODELS
-from tvcaero.steps import CASE_COLUMNS
+from tvcaero.outputs import FIGURES
+from tvcaero.tables import CASE_COLUMNS
 
 
 def _published_inputs():
@@ -29,10 +30,20 @@ def _published_inputs():
 
 def test_figures_drawn_in_parallel_are_byte_identical_to_drawn_in_one_process(tmp_path):
     document, cases = _published_inputs()
+    histories = {"alpha5_mach0.5": {"lift": _history(1e-3)}}
+    written = []
     for processes in (1, 2):
-        figures.write_figures(document, cases, {}, tmp_path / str(processes), processes=processes)
-    one, two = (figures.figure_paths(tmp_path / name) for name in ("1", "2"))
+        with figures.figure_pool(processes) as pool:
+            assert (pool is None) == (processes == 1)
+            written.append(
+                figures.write_figures(
+                    document, cases, histories, tmp_path / str(processes), pool=pool
+                )
+            )
+    one, two = written
     assert [p.name for p in one] == [p.name for p in two]
+    assert sorted(p.name for p in (tmp_path / "2").iterdir()) == sorted(p.name for p in two)
+    assert {p.stem for p in one} == set(FIGURES)
     for single, parallel in zip(one, two, strict=True):
         assert single.read_bytes() == parallel.read_bytes(), single.name
 
@@ -44,7 +55,7 @@ def _history(drift: float) -> dict:
 def test_the_convergence_figure_of_a_large_sweep_shows_the_largest_drifts_first():
     histories = {f"case{i:04d}": {"lift": _history(1e-6 * (i % 97 + 1))} for i in range(1800)}
     histories["case0007"]["drag"] = _history(0.2)  # a failed case: its worst quantity counts
-    figure = figures._convergence(histories, failed={"case0007"}, limit=0.01)
+    figure = figures.convergence_drawing(histories, failed={"case0007"}, limit=0.01).draw()
     try:
         history_axes, drift_axes = figure.axes
         bars = drift_axes.patches
@@ -73,12 +84,13 @@ def _with_added(cases: pd.DataFrame, column: str, value: float, scale: float) ->
 def _drawn(document, cases, name: str) -> plt.Figure:
     """Figure `name` drawn with the pipeline's style and laid out."""
     with plt.style.context(figures.STYLE):
-        figure = figures._drawings(document, cases, {})[name]()
+        (drawing,) = (d for d in figures.drawings(document, cases, {}) if d.name == name)
+        figure = drawing.draw()
         figure.draw_without_rendering()
     return figure
 
 
-DATA_FIGURES = [n for n in figures.FIGURES if n.startswith("fig")]
+DATA_FIGURES = [n for n in FIGURES if n.startswith("fig")]
 
 
 @pytest.mark.parametrize("name", DATA_FIGURES)
@@ -167,7 +179,8 @@ def test_pdfs_embed_truetype_fonts_not_type3(tmp_path):
     CIDFontType2 descendant carries a /FontFile2 stream), so text stays selectable and
     searchable; none is a Type 3 font of glyph drawings (issue 10)."""
     document, cases = _published_inputs()
-    figures.write_figures(document, cases, {}, tmp_path, processes=2)
+    with figures.figure_pool(2) as pool:
+        figures.write_figures(document, cases, {}, tmp_path, pool=pool)
     for path in sorted(tmp_path.glob("*.pdf")):
         pdf = path.read_bytes()
         fonts = re.findall(rb"/Type /Font\b.*?/Subtype /(\w+)", pdf, flags=re.S)

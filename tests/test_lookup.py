@@ -13,9 +13,10 @@ import yaml
 
 from conftest import ROOT
 from tvcaero import AeroModel
-from tvcaero.config import grid_axis, load_settings
+from tvcaero.config import GridAxis, TableGrid, grid_axis, load_settings
 from tvcaero.errors import ConfigError
-from tvcaero.export.lookup import GRID_FILES, LONG_FILE, bilinear, write_tables
+from tvcaero.export.lookup import bilinear, write_tables
+from tvcaero.outputs import GRID_FILES, LONG_FILE
 
 TABLES = ROOT / "fits" / "tables"
 COEFFICIENTS = ROOT / "fits" / "coefficients.json"
@@ -99,18 +100,15 @@ def test_grid_axis_rejects_uneven_steps():
         grid_axis(0.2, 0.7, 0.3, "mach")
 
 
-def _grid(mach_max: float) -> dict:
-    return {
-        "alpha_deg": {"min": 0, "max": 5, "step": 2.5},
-        "mach": {"min": 0.5, "max": mach_max, "step": 0.05},
-    }
+def _grid(mach_max: float) -> TableGrid:
+    return TableGrid(alpha_deg=GridAxis(0, 5, 2.5), mach=GridAxis(0.5, mach_max, 0.05))
 
 
 def test_tables_refuse_a_grid_above_max_mach(tmp_path):
     """A grid to Mach 0.95 (below 1, which the tables took before) for a file whose max_mach
     is 0.9: ConfigError naming tables.mach, the limit and the file, and no table written."""
     with pytest.raises(ConfigError) as raised:
-        write_tables(COEFFICIENTS, _grid(0.95), tmp_path)
+        write_tables(AeroModel.from_json(COEFFICIENTS), _grid(0.95), tmp_path, str(COEFFICIENTS))
     message = str(raised.value)
     assert message.startswith("tables.mach:") and "model.max_mach = 0.9" in message
     assert str(COEFFICIENTS) in message
@@ -119,7 +117,7 @@ def test_tables_refuse_a_grid_above_max_mach(tmp_path):
 
 def test_tables_up_to_max_mach_are_written_and_say_the_limit(tmp_path):
     """A grid that ends at max_mach 0.9 is written; its header names the limit."""
-    written = write_tables(COEFFICIENTS, _grid(0.9), tmp_path)
+    written = write_tables(AeroModel.from_json(COEFFICIENTS), _grid(0.9), tmp_path)
     comments, mach, _, table = _read_grid(tmp_path / GRID_FILES["CM"])
     assert mach[-1] == 0.9 and np.isfinite(table).all() and len(written) == 4
     assert any("never use it above Mach 0.9 (model.max_mach" in line for line in comments)
@@ -137,7 +135,7 @@ def test_config_refuses_tables_above_max_mach():
     ConfigError is raised while the config is read, naming both keys."""
     with pytest.raises(ConfigError, match=r"tables\.mach.*model\.max_mach = 0\.9"):
         load_settings(_config(0.95))
-    assert load_settings(_config(0.95, max_mach=0.95)).max_mach == 0.95
+    assert load_settings(_config(0.95, max_mach=0.95)).model.max_mach == 0.95
 
 
 @pytest.mark.parametrize("limit", [1.0, 1.2, 0.0])
@@ -150,11 +148,8 @@ def test_config_max_mach_must_be_below_one(limit):
 def test_header_numbers_are_as_configured_or_rounded(tmp_path):
     """The # header gives the reference quantities in SI, rounded (0.5 ft^2 = 0.5 * 0.3048^2
     m^2 exactly), never a float's long repr such as 0.046451519999999996 (issue 10)."""
-    grid = {
-        "alpha_deg": {"min": 0, "max": 5, "step": 2.5},
-        "mach": {"min": 0.2, "max": 0.7, "step": 0.25},
-    }
-    written = write_tables(ROOT / "fits" / "coefficients.json", grid, tmp_path)
+    grid = TableGrid(alpha_deg=GridAxis(0, 5, 2.5), mach=GridAxis(0.2, 0.7, 0.25))
+    written = write_tables(AeroModel.from_json(ROOT / "fits" / "coefficients.json"), grid, tmp_path)
     for path in written:
         header = [line for line in path.read_text().splitlines() if line.startswith("#")]
         reference = next(line for line in header if line.startswith("# reference:"))

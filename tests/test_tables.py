@@ -1,6 +1,6 @@
 """The regression table (the layout of the paper's Table 2) as CSV, Markdown and LaTeX.
 
-The document is built with :func:`tvcaero.export.coefficients_document` from fit results whose
+The document is built with :func:`tvcaero.document.coefficients_document` from fit results whose
 parameter values are chosen here, so every expected cell is the chosen value rounded by hand as
 the paper's Table 2 prints them: 5 decimals, 5 significant digits from 1 up (MRE rows to 3
 decimals).
@@ -13,8 +13,8 @@ import yaml
 
 from conftest import ROOT
 from tvcaero import tables
-from tvcaero.config import load_settings
-from tvcaero.export import coefficients_document, dynamic_block, validate_coefficients
+from tvcaero.config import Reference, load_settings
+from tvcaero.document import coefficients_document, validate_coefficients
 from tvcaero.fitting import FitResult
 from tvcaero.models import MODELS
 
@@ -76,14 +76,19 @@ def document():
         }
         for i, (a, m) in enumerate([(0.0, 0.2), (2.5, 0.45), (5.0, 0.7)])
     ]
-    reference = {"area": 0.04645152, "length": 0.1524, "moment_center": [1.524, 0.0, 0.0]}
-    text = {"area": "0.5 ft^2", "length": "0.5 ft", "moment_center": ["5 ft", "0 ft", "0 ft"]}
+    reference = Reference(area=0.04645152, length=0.1524, moment_center=(1.524, 0.0, 0.0))
     fits = {name: _fit(name) for name in ("CL", "CD", "CM")}
     settings = load_settings(yaml.safe_load((ROOT / "config.yaml").read_text()))
-    dynamic = dynamic_block(settings.geometry, settings.geometry_text, settings.damping)
     convergence = {"window": 200, "max_relative_drift": 0.005, "on_failure": "stop"}
     doc = coefficients_document(
-        fits, cases, reference, text, half_domain=True, dynamic=dynamic, convergence=convergence
+        fits,
+        cases,
+        reference=reference,
+        geometry=settings.geometry,
+        damping=settings.damping,
+        half_domain=True,
+        convergence=convergence,
+        model=settings.model,
     )
     validate_coefficients(doc)
     return doc

@@ -7,6 +7,8 @@ try:
     from tvcaero.configfile import read_config
     from tvcaero.units import UnitCache
     from tvcaero.steps import release_scheduler_timers
+    from tvcaero.outputs import TABLE_FILES
+    from tvcaero.params import to_plain
 except ModuleNotFoundError as missing:
     raise WorkflowError(
         "the tvcaero package is not installed in this Python; run 'pip install -e .' in the "
@@ -69,26 +71,6 @@ def reduction_memory_mb(wildcards, input):
 
 
 ALL_EXPORTS = sorted({path for entry in CASE_PARAMS.values() for path in entry["exports"]})
-
-
-# Figures 5-8 (tvcaero.figures.FIGURES), each as PNG and PDF; the PNGs go into the report.
-FIGURE_CAPTIONS = {
-    "fig5_lift_vs_mach": "../report/fig5.rst",
-    "fig6_moment_vs_mach": "../report/fig6.rst",
-    "fig7_drag_vs_alpha": "../report/fig7.rst",
-    "fig8_lift_moment_surfaces": "../report/fig8.rst",
-    "convergence": "../report/convergence.rst",
-}
-TABLE_FILES = ["CL_mach_alpha.csv", "CD_mach_alpha.csv", "CM_mach_alpha.csv", "coefficients_long.csv"]
-FIGURE_FILES = [f"{name}.{ext}" for name in FIGURE_CAPTIONS for ext in ("png", "pdf")]
-
-
-def published_figure(file):
-    name, ext = file.rsplit(".", 1)
-    path = f"build/figures/{file}"
-    if ext != "png":
-        return path
-    return report(path, caption=FIGURE_CAPTIONS[name], category="Figures")
 
 
 CASE_CACHE = "build/cache/cases"  # tvcaero.cache.RecordCache of the reductions

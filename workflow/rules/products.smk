@@ -21,7 +21,14 @@ rule products:
         ),
         table_md="build/fits/regression_table.md",
         table_tex="build/fits/regression_table.tex",
-        figures=[published_figure(file) for file in FIGURE_FILES],
+        # every figure as PNG and PDF (tvcaero.outputs.FIGURES); which ones depends on the
+        # data (the convergence figure only for cases with report-file histories)
+        figures=report(
+            directory("build/figures"),
+            patterns=["{name}.png"],
+            caption="../report/figures.rst",
+            category="Figures",
+        ),
         tables=expand("build/tables/{file}", file=TABLE_FILES),
     log:
         "build/logs/products.log",
@@ -32,15 +39,14 @@ rule products:
         mem_mb=2000,
         runtime=15,  # minutes
     params:
-        reference=SETTINGS.reduction_params()["reference"],
-        reference_text=SETTINGS.reference_text,
+        # typed settings as plain data (tvcaero.params), rebuilt by the script
+        reference=to_plain(SETTINGS.reference),
         half_domain=SETTINGS.half_domain,
-        geometry=SETTINGS.geometry,
-        geometry_text=SETTINGS.geometry_text,
-        damping=SETTINGS.damping,
-        convergence=SETTINGS.convergence,
-        max_mach=SETTINGS.max_mach,
-        grid=SETTINGS.tables,
+        geometry=to_plain(SETTINGS.geometry),
+        damping=to_plain(SETTINGS.damping),
+        convergence=to_plain(SETTINGS.convergence),
+        model=to_plain(SETTINGS.model),
+        grid=to_plain(SETTINGS.tables),
         tvcaero_version=TVCAERO_VERSION,  # a new release reruns the steps
     script:
         "../scripts/products.py"

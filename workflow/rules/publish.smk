@@ -1,8 +1,8 @@
 from tvcaero.failures import print_failure
 from tvcaero.publish import forget as forget_publish, publish_targets
 
-# Name in fits/ of each product of rule products (build/fits/x -> x, build/figures/x ->
-# figures/x, build/tables/x -> tables/x).
+# Name in fits/ of each product of rule products (build/fits/x -> x, build/tables/x -> tables/x,
+# the folder build/figures -> figures, published as the files it holds: tvcaero.publish).
 PUBLISHED = {
     str(path).removeprefix("build/fits/").removeprefix("build/"): str(path)
     for path in rules.products.output

@@ -1,9 +1,14 @@
 """Snakemake script of rule products: case records -> coefficients, tables, lookup tables and
 figures."""
 
+from pathlib import Path
+
+from tvcaero.config import DampingOptions, Geometry, ModelSettings, Reference, TableGrid
+from tvcaero.params import from_plain
 from tvcaero.steps import products_step, run_logged
 
 sm = snakemake  # noqa: F821  (injected by Snakemake)
+params = sm.params
 fit_outputs = ("coefficients", "cases", "table_csv", "table_md", "table_tex")
 run_logged(
     sm.log[0],
@@ -11,21 +16,14 @@ run_logged(
     sm.input.records,
     sm.input.style,
     fit_outputs={name: sm.output[name] for name in fit_outputs},
-    figures=list(sm.output.figures),
-    tables=list(sm.output.tables),
-    fit_settings={
-        key: sm.params[key]
-        for key in (
-            "reference",
-            "reference_text",
-            "half_domain",
-            "geometry",
-            "geometry_text",
-            "damping",
-            "convergence",
-            "max_mach",
-        )
-    },
-    grid=sm.params.grid,
+    figures=sm.output.figures,
+    tables=str(Path(sm.output.tables[0]).parent),
+    grid=from_plain(TableGrid, params.grid),
+    reference=from_plain(Reference, params.reference),
+    half_domain=params.half_domain,
+    geometry=from_plain(Geometry, params.geometry),
+    damping=from_plain(DampingOptions, params.damping),
+    convergence=params.convergence,  # plain data: its type belongs to the reduction side
+    model=from_plain(ModelSettings, params.model),
     processes=sm.threads,
 )

@@ -19,6 +19,7 @@ from typing import Any
 import numpy as np
 
 from .configfile import Locator
+from .damping import FinGeometry
 from .errors import ConfigError
 from .files import SCHEMA_DIR
 from .units import SI_UNITS, to_si
@@ -76,6 +77,53 @@ class Reference:
 
 
 @dataclass(frozen=True)
+class Geometry:
+    """The damping terms' geometry [m]: the fin set, the nose tip (a point of the export's
+    coordinates) and x_CG, derived from it and ``reference.moment_center``
+    (:func:`_cg_from_nose`)."""
+
+    fins: FinGeometry
+    nose_tip: tuple[float, float, float]
+    cg_from_nose: float
+
+
+@dataclass(frozen=True)
+class DampingOptions:
+    """The choices the corrected damping formulas leave open (``damping`` in config.yaml)."""
+
+    fin_count_factor: bool
+    body_interference: bool
+
+
+@dataclass(frozen=True)
+class GridAxis:
+    """One axis of the lookup grid: `min`, `min` + `step`, …, `max`."""
+
+    min: float
+    max: float
+    step: float
+
+    def points(self, name: str) -> np.ndarray:
+        """The axis' values (:func:`grid_axis`); `name` (``mach``, ``alpha_deg``) for errors."""
+        return grid_axis(self.min, self.max, self.step, name)
+
+
+@dataclass(frozen=True)
+class TableGrid:
+    """The Mach × α grid of the lookup tables (``tables`` in config.yaml; α in deg)."""
+
+    alpha_deg: GridAxis
+    mach: GridAxis
+
+
+@dataclass(frozen=True)
+class ModelSettings:
+    """What the evaluator may be used for (``model`` in config.yaml)."""
+
+    max_mach: float
+
+
+@dataclass(frozen=True)
 class Settings:
     """Everything the pipeline reads from ``config.yaml``, in SI units."""
 
@@ -86,15 +134,13 @@ class Settings:
     frame: Frame
     freestream: Freestream
     reference: Reference
-    reference_text: dict[str, Any]
-    geometry: dict[str, Any]
-    geometry_text: dict[str, Any]
-    damping: dict[str, bool]
+    geometry: Geometry
+    damping: DampingOptions
     report_definitions: dict[str, dict[str, Any]]
     fluent_reference: dict[str, float] | None
     convergence: dict[str, Any]
-    tables: dict[str, dict[str, float]]
-    max_mach: float
+    tables: TableGrid
+    model: ModelSettings
 
     def reduction_params(self) -> dict[str, Any]:
         """The values the per-case reduction needs, as plain data for Snakemake ``params:``."""
@@ -163,8 +209,8 @@ def load_settings(config: dict[str, Any], locator: Locator | None = None) -> Set
     frame = _frame(exports["frame"], at)
     length = _size(reference["length"], "length", at("reference.length"))
     center = _point(reference["moment_center"], at("reference.moment_center"))
-    geometry = _geometry(config["geometry"], config["damping"], at)
-    geometry["cg_from_nose"] = _cg_from_nose(geometry["nose_tip"], center, frame, length, at)
+    fins, nose_tip = _geometry(config["geometry"], config["damping"], at)
+    cg_from_nose = _cg_from_nose(nose_tip, center, frame, length, at)
     area = _size(reference["area"], "area", at("reference.area"))
     return Settings(
         manifest=exports["manifest"],
@@ -183,23 +229,13 @@ def load_settings(config: dict[str, Any], locator: Locator | None = None) -> Set
             ),
         ),
         reference=Reference(area=area, length=length, moment_center=center),
-        reference_text={
-            "area": _text(area, "m^2"),
-            "length": _text(length, "m"),
-            "moment_center": [_text(c, "m") for c in center],
-        },
-        geometry=geometry,
-        geometry_text={
-            key: [_text(c, "m") for c in value] if key == "nose_tip" else _text(value, "m")
-            for key, value in geometry.items()
-            if key != "fin_count"
-        },
-        damping=dict(config["damping"]),
+        geometry=Geometry(fins=fins, nose_tip=nose_tip, cg_from_nose=cg_from_nose),
+        damping=DampingOptions(**config["damping"]),
         report_definitions=_report_definitions(config["report_definitions"], at),
         fluent_reference=_fluent_reference(config, at),
         convergence=dict(config["convergence"]),
         tables=_tables(config["tables"], config["model"]["max_mach"], at),
-        max_mach=float(config["model"]["max_mach"]),
+        model=ModelSettings(max_mach=float(config["model"]["max_mach"])),
     )
 
 
@@ -244,7 +280,11 @@ def _point(texts: list[str], where: str) -> tuple[float, float, float]:
 
 
 def _cg_from_nose(
-    nose_tip: list[float], center: tuple[float, ...], frame: Frame, length: float, at: Where
+    nose_tip: tuple[float, float, float],
+    center: tuple[float, ...],
+    frame: Frame,
+    length: float,
+    at: Where,
 ) -> float:
     """x_CG: the distance from the nose tip aft to the moment centre along the body axis, the
     freestream direction at α = 0 (the nose points against it). The centre must lie on that
@@ -303,9 +343,7 @@ def _refuse_cg_from_nose(config: dict[str, Any], at: Where) -> None:
     )
 
 
-def _tables(
-    tables: dict[str, dict[str, float]], max_mach: float, at: Where
-) -> dict[str, dict[str, float]]:
+def _tables(tables: dict[str, dict[str, float]], max_mach: float, at: Where) -> TableGrid:
     """The lookup-table grid, checked: whole numbers of steps, Mach in [0, model.max_mach], at most
     :data:`MAX_TABLE_CELLS` cells."""
     counts = {}
@@ -327,7 +365,10 @@ def _tables(
             f"{counts['alpha_deg']:,} alpha = {cells:,} cells, more than {MAX_TABLE_CELLS:,}: "
             "use larger steps or smaller ranges"
         )
-    return {name: dict(axis) for name, axis in tables.items()}
+    alpha, mach = (
+        GridAxis(**{k: float(v) for k, v in tables[name].items()}) for name in ("alpha_deg", "mach")
+    )
+    return TableGrid(alpha_deg=alpha, mach=mach)
 
 
 def _report_definitions(
@@ -407,13 +448,16 @@ _GEOMETRY_LENGTHS = {
 }
 
 
-def _geometry(geometry: dict[str, Any], damping: dict[str, bool], at: Where) -> dict[str, Any]:
-    """The geometry section in SI [m], checked for lengths a fin set can have; ``nose_tip`` is
-    a point of the export's coordinates (``cg_from_nose`` is derived from it by the caller)."""
+def _geometry(
+    geometry: dict[str, Any], damping: dict[str, bool], at: Where
+) -> tuple[FinGeometry, tuple[float, float, float]]:
+    """The fin set of the geometry section in SI [m], checked for lengths a fin set can have,
+    and ``nose_tip``, a point of the export's coordinates (``cg_from_nose`` is derived from it
+    by the caller)."""
     values: dict[str, Any] = {"fin_count": geometry["fin_count"]}
     for key, may_be_zero in _GEOMETRY_LENGTHS.items():
         values[key] = _size(geometry[key], "length", at(f"geometry.{key}"), may_be_zero)
-    values["nose_tip"] = list(_point(geometry["nose_tip"], at("geometry.nose_tip")))
+    nose_tip = _point(geometry["nose_tip"], at("geometry.nose_tip"))
     if values["fin_trailing_edge_from_nose"] < values["root_chord"]:
         raise ConfigError(
             f"{at('geometry.fin_trailing_edge_from_nose')} must be at least the root chord: "
@@ -425,7 +469,7 @@ def _geometry(geometry: dict[str, Any], damping: dict[str, bool], at: Where) -> 
             "damping.fin_count_factor holds for 3 or more equally spaced fins; set "
             "damping.fin_count_factor: false and check the slope for your layout"
         )
-    return values
+    return FinGeometry(**values), nose_tip
 
 
 def _positive(text: object, kind: str, where: str) -> float:

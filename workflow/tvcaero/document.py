@@ -1,6 +1,7 @@
-"""The coefficients file, ``fits/coefficients.json``: what other tools read.
+"""The coefficients file, ``fits/coefficients.json``: what other tools read, built and read here.
 
-Built from plain values only (no pickles) and checked against the published schema,
+Built from the typed settings (:mod:`tvcaero.config`) and the fit results, as plain values only
+(no pickles), and checked against the published schema,
 ``workflow/schemas/coefficients.schema.json``, before it is written. The document says in words
 what every number means: units, reference quantities, signs, the fitted range and where each
 input came from.
@@ -9,18 +10,24 @@ input came from.
 from __future__ import annotations
 
 import codecs
+import dataclasses
 import json
 import math
+from collections.abc import Mapping, Sequence
 from importlib import metadata
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from ..errors import CoefficientsFileError
-from ..files import SCHEMA_DIR
-from ..models import MODELS, denominator_pole
+from . import damping
+from .config import _text
+from .damping import FinGeometry
+from .errors import CoefficientsFileError
+from .files import SCHEMA_DIR
+from .models import MODELS, denominator_pole
 
 if TYPE_CHECKING:  # the evaluator imports this module: keep lmfit out of its imports
-    from ..fitting import FitResult
+    from .config import DampingOptions, Geometry, ModelSettings, Reference
+    from .fitting import FitResult
 
 SCHEMA_VERSION = "1.2.0"
 #: The versions this tvcaero reads. 1.1.0 files have no ``validity.max_mach``: they are read
@@ -64,18 +71,18 @@ CONVENTIONS = {
 def coefficients_document(
     fits: dict[str, FitResult],
     cases: list[dict[str, Any]],
-    reference: dict[str, Any],
-    reference_text: dict[str, Any],
+    *,
+    reference: Reference,
+    geometry: Geometry,
+    damping: DampingOptions,
     half_domain: bool,
-    dynamic: dict[str, Any],
-    convergence: dict[str, Any],
-    max_mach: float = DEFAULT_MAX_MACH,
+    convergence: Mapping[str, Any],
+    model: ModelSettings,
 ) -> dict[str, Any]:
-    """The coefficients document for `fits`, fitted to `cases` (the per-case records), with
-    the damping block `dynamic` (:func:`dynamic_block`) and config ``model.max_mach``, the
+    """The coefficients document for `fits`, fitted to `cases` (the per-case records), with the
+    damping inputs (:func:`dynamic_block`), the convergence policy `convergence` (``window``,
+    ``max_relative_drift``, ``on_failure``: plain data) and config ``model.max_mach``, the
     highest Mach number the evaluator accepts."""
-    alphas = [c["alpha_deg"] for c in cases]
-    machs = [c["mach"] for c in cases]
     return {
         "schema_version": SCHEMA_VERSION,
         "description": (
@@ -87,47 +94,68 @@ def coefficients_document(
             "mach": {"unit": "1", "description": "freestream Mach number, subsonic"},
         },
         "coefficients": {name: _coefficient(fits[name]) for name in MODELS},
-        "reference": {
-            "area": {
-                "value": reference["area"],
-                "unit": "m^2",
-                "as_configured": reference_text["area"],
-                "symbol": "S_ref",
-            },
-            "length": {
-                "value": reference["length"],
-                "unit": "m",
-                "as_configured": reference_text["length"],
-                "symbol": "d",
-            },
-            "moment_center": {
-                "value": list(reference["moment_center"]),
-                "unit": "m",
-                "as_configured": reference_text["moment_center"],
-                "frame": "the CFD export's coordinates",
-            },
-        },
-        "dynamic": dynamic,
+        "reference": reference_block(reference),
+        "dynamic": dynamic_block(geometry, damping),
         "conventions": CONVENTIONS,
-        "validity": {
-            "alpha_deg": {"min": min(alphas), "max": max(alphas)},
-            "mach": {"min": min(machs), "max": max(machs)},
-            "max_mach": max_mach,
-            "note": (
-                "the fitted range; outside it the models are extrapolations. No Mach number "
-                "above max_mach (config model.max_mach) is evaluated"
-            ),
-        },
-        "provenance": {
-            "tvcaero_version": _version("tvcaero"),
-            "packages": {p: _version(p) for p in PROVENANCE_PACKAGES},
-            "fit_method": "lmfit leastsq, unweighted, on the coefficients",
-            "half_domain": half_domain,
-            "convergence": convergence_summary(cases, convergence),
-            "inputs": [
-                {"case": c["case"], "file": c["file"], "sha256": c["sha256"]} for c in cases
-            ],
-        },
+        "validity": validity_block(cases, model.max_mach),
+        "provenance": provenance_block(cases, half_domain, convergence),
+    }
+
+
+def quantity(value: float | Sequence[float], unit: str, **about: str) -> dict[str, Any]:
+    """A value [SI] as the document gives it: the value (a list for a point), its unit, the
+    value's canonical text (:func:`tvcaero.config._text`, what config.yaml meant) and `about`
+    (``symbol``, ``frame``)."""
+    if isinstance(value, Sequence):
+        return {
+            "value": list(value),
+            "unit": unit,
+            "as_configured": [_text(c, unit) for c in value],
+            **about,
+        }
+    return {"value": value, "unit": unit, "as_configured": _text(value, unit), **about}
+
+
+def reference_block(reference: Reference) -> dict[str, Any]:
+    """S_ref, d and the moment centre (export coordinates) with their units."""
+    return {
+        "area": quantity(reference.area, "m^2", symbol="S_ref"),
+        "length": quantity(reference.length, "m", symbol="d"),
+        "moment_center": quantity(
+            reference.moment_center, "m", frame="the CFD export's coordinates"
+        ),
+    }
+
+
+def validity_block(cases: list[dict[str, Any]], max_mach: float) -> dict[str, Any]:
+    """The fitted range of α and Mach (that of `cases`) and the evaluator's limit `max_mach`."""
+    alphas = [c["alpha_deg"] for c in cases]
+    machs = [c["mach"] for c in cases]
+    return {
+        "alpha_deg": {"min": min(alphas), "max": max(alphas)},
+        "mach": {"min": min(machs), "max": max(machs)},
+        "max_mach": max_mach,
+        "note": (
+            "the fitted range; outside it the models are extrapolations. No Mach number "
+            "above max_mach (config model.max_mach) is evaluated"
+        ),
+    }
+
+
+def provenance_block(
+    cases: list[dict[str, Any]], half_domain: bool, convergence: Mapping[str, Any]
+) -> dict[str, Any]:
+    """Where the numbers came from: the versions that made them, the fit, the convergence
+    check and the SHA-256 of every case's inputs."""
+    from . import __version__
+
+    return {
+        "tvcaero_version": __version__,
+        "packages": {p: metadata.version(p) for p in PROVENANCE_PACKAGES},
+        "fit_method": "lmfit leastsq, unweighted, on the coefficients",
+        "half_domain": half_domain,
+        "convergence": convergence_summary(cases, convergence),
+        "inputs": [{"case": c["case"], "file": c["file"], "sha256": c["sha256"]} for c in cases],
     }
 
 
@@ -150,83 +178,73 @@ DAMPING_FORMULAS = {
 }
 
 
-def dynamic_block(
-    geometry: dict[str, Any], geometry_text: dict[str, Any], options: dict[str, bool]
-) -> dict[str, Any]:
+def dynamic_block(geometry: Geometry, options: DampingOptions) -> dict[str, Any]:
     """The damping inputs: fin geometry [m], options, derived constants and formulas, so that a
     consumer needs nothing but the JSON to evaluate Eqs 7–14."""
-    from math import degrees
-
-    from .. import damping
-
-    fin = fin_geometry(geometry)
-    derived = {
-        "taper_ratio": {"value": fin.taper_ratio, "unit": "1", "symbol": "lambda"},
-        "fin_area": {"value": fin.fin_area, "unit": "m^2", "symbol": "A_fin"},
-        "mac_spanwise_position": {
-            "value": damping.mac_spanwise_position(fin.span, fin.taper_ratio),
-            "unit": "m",
-            "symbol": "y_bar",
-        },
-        "mean_aerodynamic_chord": {
-            "value": damping.mean_aerodynamic_chord(fin.root_chord, fin.taper_ratio),
-            "unit": "m",
-            "symbol": "c_bar",
-        },
-        "aerodynamic_center_arm": {
-            "value": damping.aerodynamic_center_arm(fin, geometry["cg_from_nose"]),
-            "unit": "m",
-            "symbol": "x_AC",
-            "note": "from the CG at cg_from_nose aft to the fins' aerodynamic centre",
-        },
-        "mid_chord_sweep": {
-            "value": degrees(damping.mid_chord_sweep(fin)),
-            "unit": "deg",
-            "symbol": "sweep_mid_chord",
-        },
-        "roll_damping_sum": {
-            "value": damping.roll_damping_sum(fin),
-            "unit": "m^4",
-            "symbol": "roll_damping_sum",
-        },
-    }
-    lengths = {
-        key: {"value": geometry[key], "unit": "m", "as_configured": geometry_text[key]}
-        for key in geometry
-        if key not in ("fin_count", "nose_tip")
-    }
-    nose_tip = {
-        "value": list(geometry["nose_tip"]),
-        "unit": "m",
-        "as_configured": geometry_text["nose_tip"],
-        "frame": "the CFD export's coordinates; cg_from_nose is derived from it and "
+    fins = geometry.fins
+    lengths = {f.name: quantity(getattr(fins, f.name), "m") for f in dataclasses.fields(fins)[1:]}
+    nose_tip = quantity(
+        geometry.nose_tip,
+        "m",
+        frame="the CFD export's coordinates; cg_from_nose is derived from it and "
         "reference.moment_center along the freestream direction at alpha = 0",
-    }
+    )
     return {
-        "geometry": {"fin_count": geometry["fin_count"], "nose_tip": nose_tip, **lengths},
-        "options": dict(options),
-        "derived": derived,
+        "geometry": {
+            "fin_count": fins.fin_count,
+            "nose_tip": nose_tip,
+            **lengths,
+            "cg_from_nose": quantity(geometry.cg_from_nose, "m"),
+        },
+        "options": dataclasses.asdict(options),
+        "derived": _derived(fins, geometry.cg_from_nose),
         "formulas": DAMPING_FORMULAS,
         "reference": "every coefficient uses reference.area (S_ref) and reference.length (d)",
     }
 
 
-def fin_geometry(geometry: dict[str, Any]):
-    """The :class:`~tvcaero.damping.FinGeometry` of a geometry mapping in SI."""
-    from ..damping import FinGeometry
+def _derived(fins: FinGeometry, cg_from_nose: float) -> dict[str, Any]:
+    """The constants of Eqs 7–14 that follow from the fin set and x_CG alone."""
+    return {
+        "taper_ratio": {"value": fins.taper_ratio, "unit": "1", "symbol": "lambda"},
+        "fin_area": {"value": fins.fin_area, "unit": "m^2", "symbol": "A_fin"},
+        "mac_spanwise_position": {
+            "value": damping.mac_spanwise_position(fins.span, fins.taper_ratio),
+            "unit": "m",
+            "symbol": "y_bar",
+        },
+        "mean_aerodynamic_chord": {
+            "value": damping.mean_aerodynamic_chord(fins.root_chord, fins.taper_ratio),
+            "unit": "m",
+            "symbol": "c_bar",
+        },
+        "aerodynamic_center_arm": {
+            "value": damping.aerodynamic_center_arm(fins, cg_from_nose),
+            "unit": "m",
+            "symbol": "x_AC",
+            "note": "from the CG at cg_from_nose aft to the fins' aerodynamic centre",
+        },
+        "mid_chord_sweep": {
+            "value": math.degrees(damping.mid_chord_sweep(fins)),
+            "unit": "deg",
+            "symbol": "sweep_mid_chord",
+        },
+        "roll_damping_sum": {
+            "value": damping.roll_damping_sum(fins),
+            "unit": "m^4",
+            "symbol": "roll_damping_sum",
+        },
+    }
 
-    return FinGeometry(
-        fin_count=int(geometry["fin_count"]),
-        root_chord=geometry["root_chord"],
-        tip_chord=geometry["tip_chord"],
-        span=geometry["span"],
-        leading_edge_sweep_length=geometry["leading_edge_sweep_length"],
-        body_radius_at_fins=geometry["body_radius_at_fins"],
-        fin_trailing_edge_from_nose=geometry["fin_trailing_edge_from_nose"],
-    )
+
+def fin_set(document: Mapping[str, Any]) -> FinGeometry:
+    """The fin set [m] of a (validated) coefficients document."""
+    geometry = document["dynamic"]["geometry"]
+    lengths = {f.name: geometry[f.name]["value"] for f in dataclasses.fields(FinGeometry)[1:]}
+    return FinGeometry(fin_count=int(geometry["fin_count"]), **lengths)
 
 
-def convergence_summary(cases: list[dict[str, Any]], settings: dict[str, Any]) -> dict[str, Any]:
+def convergence_summary(cases: list[dict[str, Any]], settings: Mapping[str, Any]) -> dict[str, Any]:
     """The convergence check over the cases: settings, how many had report-file histories,
     which were kept although unconverged, and the largest drift."""
     checked = [c for c in cases if c["convergence"]]
@@ -356,13 +374,6 @@ def _check_poles(document: dict[str, Any], source: str) -> None:
                 f"model may be evaluated in: {name} is infinite there. Check the fit (the CFD "
                 f"cases), or set config model.max_mach below {pole:.6g} and rerun snakemake"
             )
-
-
-def _version(package: str) -> str:
-    try:
-        return metadata.version(package)
-    except metadata.PackageNotFoundError:
-        return "unknown"
 
 
 def load_json(path: str | Path) -> Any:

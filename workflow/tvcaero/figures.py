@@ -11,8 +11,10 @@ from __future__ import annotations
 
 import io
 import multiprocessing
-from collections.abc import Callable
-from concurrent.futures import ProcessPoolExecutor
+from collections.abc import Callable, Iterator
+from concurrent.futures import Executor, ProcessPoolExecutor
+from contextlib import contextmanager
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -28,16 +30,9 @@ from matplotlib.legend_handler import HandlerTuple
 from .files import write_atomic
 from .fitting import evaluate
 from .models import MODELS
+from .outputs import FIGURE_FORMATS, FIGURES
 
 STYLE = Path(__file__).resolve().parent.parent / "tvcaero.mplstyle"
-FIGURES = (
-    "fig5_lift_vs_mach",
-    "fig6_moment_vs_mach",
-    "fig7_drag_vs_alpha",
-    "fig8_lift_moment_surfaces",
-    "convergence",
-)
-FORMATS = ("png", "pdf")
 _LABELS = {
     "CL": r"Lift coefficient $C_L$",
     "CD": r"Drag coefficient $C_D$",
@@ -49,11 +44,48 @@ _METADATA = {
     "png": {"Software": None},
     "pdf": {"Creator": None, "Producer": None, "CreationDate": None},
 }
+#: The columns of the case records the figures read.
+_CASE_COLUMNS = ["case", "alpha_deg", "mach", "CL", "CD", "CM", "converged"]
 
 
-def figure_paths(directory: str | Path) -> list[Path]:
-    """Every file :func:`write_figures` writes into `directory`, in a fixed order."""
-    return [Path(directory) / f"{name}.{ext}" for name in FIGURES for ext in FORMATS]
+@dataclass(frozen=True)
+class Drawing:
+    """One figure to draw: its name (:data:`~tvcaero.outputs.FIGURES`) and the module-level
+    function and arguments that build it, all picklable, so that a pool's worker can be handed
+    it."""
+
+    name: str
+    build: Callable[..., plt.Figure]
+    arguments: tuple
+
+    def draw(self) -> plt.Figure:
+        return self.build(*self.arguments)
+
+
+def drawings(
+    document: dict[str, Any], cases: pd.DataFrame, histories: dict[str, dict[str, dict]]
+) -> list[Drawing]:
+    """Figures 5–8 of the coefficients `document` with the `cases` (the case records) as
+    markers, and the convergence figure of `histories` (case → quantity → window statistics)
+    when some case has report-file histories, in :data:`~tvcaero.outputs.FIGURES` order."""
+    params = {
+        n: {p: v["value"] for p, v in c["parameters"].items()}
+        for n, c in document["coefficients"].items()
+    }
+    validity = document["validity"]
+    mach_range = (validity["mach"]["min"], validity["mach"]["max"])
+    alpha_range = (validity["alpha_deg"]["min"], validity["alpha_deg"]["max"])
+    cases = cases[_CASE_COLUMNS].reset_index(drop=True)
+    failed = set(cases.loc[~cases["converged"], "case"])
+    limit = document["provenance"]["convergence"]["max_relative_drift"]
+    found = [
+        Drawing("fig5_lift_vs_mach", _versus_mach, ("CL", params["CL"], cases, mach_range)),
+        Drawing("fig6_moment_vs_mach", _versus_mach, ("CM", params["CM"], cases, mach_range)),
+        Drawing("fig7_drag_vs_alpha", _drag_versus_alpha, (params["CD"], cases, alpha_range)),
+        Drawing("fig8_lift_moment_surfaces", _surfaces, (params, cases, mach_range, alpha_range)),
+        convergence_drawing(histories, failed, limit),
+    ]
+    return [drawing for drawing in found if drawing is not None]
 
 
 def write_figures(
@@ -62,29 +94,38 @@ def write_figures(
     histories: dict[str, dict[str, dict]],
     directory: str | Path,
     style: str | Path = STYLE,
-    processes: int = 1,
-) -> None:
-    """Draw Figures 5–8 and the convergence figure (from `histories`: case → quantity →
-    window statistics) and write them as PNG and PDF into `directory`.
+    pool: Executor | None = None,
+) -> list[Path]:
+    """Draw the figures of :func:`drawings` and write each as PNG and PDF into `directory`;
+    the paths written, in :data:`~tvcaero.outputs.FIGURES` order.
 
     Drawing is most of the pipeline's work after the imports, and the figures do not depend on
-    each other, so with ``processes > 1`` they are drawn in that many forked processes, which
-    inherit the imported libraries (where ``fork`` is not available, in this process). The
-    bytes written are the same either way.
+    each other, so with a `pool` (:func:`figure_pool`) they are drawn in its processes, the
+    costliest first so that the workers finish together. The bytes written are the same
+    either way.
     """
-    global _PENDING
-    _PENDING = (_drawings(document, cases, histories), Path(directory), str(style))
-    try:
-        if processes > 1 and "fork" in multiprocessing.get_all_start_methods():
-            context = multiprocessing.get_context("fork")
-            workers = min(processes, len(FIGURES))
-            with ProcessPoolExecutor(workers, mp_context=context) as pool:
-                list(pool.map(_draw_pending, _COSTLIEST_FIRST))
-        else:
-            for name in FIGURES:
-                _draw_pending(name)
-    finally:
-        _PENDING = None
+    todo = drawings(document, cases, histories)
+    tasks = [(drawing, Path(directory), str(style)) for drawing in todo]
+    tasks.sort(key=lambda task: _COSTLIEST_FIRST.index(task[0].name))
+    if pool is None:
+        for task in tasks:
+            _draw(*task)
+    else:
+        list(pool.map(_draw, *zip(*tasks, strict=True)))
+    return [Path(directory) / f"{d.name}.{ext}" for d in todo for ext in FIGURE_FORMATS]
+
+
+@contextmanager
+def figure_pool(processes: int) -> Iterator[Executor | None]:
+    """A pool of up to `processes` forked processes for :func:`write_figures` (forked, they
+    inherit the imported libraries rather than import them again), or None (draw in this
+    process) for one process or where ``fork`` is not available."""
+    if processes <= 1 or "fork" not in multiprocessing.get_all_start_methods():
+        yield None
+        return
+    context = multiprocessing.get_context("fork")
+    with ProcessPoolExecutor(min(processes, len(FIGURES)), mp_context=context) as pool:
+        yield pool
 
 
 #: The figures from the slowest to draw to the fastest, so that the workers finish together.
@@ -95,48 +136,22 @@ _COSTLIEST_FIRST = (
     "fig6_moment_vs_mach",
     "fig7_drag_vs_alpha",
 )
-#: What :func:`write_figures` is drawing: the figures' builders, the folder and the style (a
-#: module global, so that forked workers inherit it rather than receive it pickled).
-_PENDING: tuple[dict[str, Callable[[], plt.Figure]], Path, str] | None = None
 
 
-def _draw_pending(name: str) -> None:
-    """Build figure `name` of the pending drawing and write it in every format."""
-    drawings, directory, style = _PENDING
+def _draw(drawing: Drawing, directory: Path, style: str) -> None:
+    """Build one figure and write it in every format."""
     with plt.style.context(style):
-        figure = drawings[name]()
+        figure = drawing.draw()
         # Lay out once and keep that layout and its tight bounding box for every format
         # (savefig would lay out and draw the figure twice per format).
         figure.draw_without_rendering()
         figure.set_layout_engine("none")
         bbox = figure.get_tightbbox().padded(plt.rcParams["savefig.pad_inches"])
-        for ext in FORMATS:
+        for ext in FIGURE_FORMATS:
             buffer = io.BytesIO()
             figure.savefig(buffer, format=ext, metadata=_METADATA[ext], bbox_inches=bbox)
-            write_atomic(directory / f"{name}.{ext}", buffer.getvalue())
+            write_atomic(directory / f"{drawing.name}.{ext}", buffer.getvalue())
         plt.close(figure)
-
-
-def _drawings(
-    document: dict[str, Any], cases: pd.DataFrame, histories: dict[str, dict[str, dict]]
-) -> dict[str, Callable[[], plt.Figure]]:
-    """A builder for each figure of :data:`FIGURES`, from the coefficients document."""
-    params = {
-        n: {p: v["value"] for p, v in c["parameters"].items()}
-        for n, c in document["coefficients"].items()
-    }
-    validity = document["validity"]
-    mach_range = (validity["mach"]["min"], validity["mach"]["max"])
-    alpha_range = (validity["alpha_deg"]["min"], validity["alpha_deg"]["max"])
-    failed = set(cases.loc[~cases["converged"], "case"])
-    limit = document["provenance"]["convergence"]["max_relative_drift"]
-    return {
-        "fig5_lift_vs_mach": lambda: _versus_mach("CL", params["CL"], cases, mach_range),
-        "fig6_moment_vs_mach": lambda: _versus_mach("CM", params["CM"], cases, mach_range),
-        "fig7_drag_vs_alpha": lambda: _drag_versus_alpha(params["CD"], cases, alpha_range),
-        "fig8_lift_moment_surfaces": lambda: _surfaces(params, cases, mach_range, alpha_range),
-        "convergence": lambda: _convergence(histories, failed, limit),
-    }
 
 
 #: Colours of the α and Mach series: Paul Tol's "muted" scheme without its three pale colours,
@@ -262,70 +277,75 @@ def _mark_unconverged(axes, cases: pd.DataFrame, x: str, y: str) -> list[tuple[A
 CONVERGENCE_CASES_SHOWN = 40
 
 
-def _convergence(
+def convergence_drawing(
     histories: dict[str, dict[str, dict]], failed: set[str], limit: float
-) -> plt.Figure:
-    """Left: the report-file histories of the shown cases over their windows, as deviation
-    from the window mean relative to that mean. Right: each shown case's largest drift against
-    the limit. A sweep of many cases shows the :data:`CONVERGENCE_CASES_SHOWN` with the largest
-    drifts (every failed case first), so the figure stays readable and quick to draw."""
-    figure, (history_axes, drift_axes) = plt.subplots(
-        1, 2, figsize=(11.0, 4.6), gridspec_kw={"width_ratios": [1.6, 1.0]}, layout="constrained"
-    )  # constrained: room for the case names between the panels
+) -> Drawing | None:
+    """The convergence figure of `histories` (case → quantity → window statistics; `failed`:
+    the cases that failed the drift `limit`), or None when no case has histories: a sweep of
+    many cases shows the :data:`CONVERGENCE_CASES_SHOWN` with the largest drifts (every failed
+    case first), so that the figure stays readable and quick to draw."""
     drifts = {
         case: max(stat["drift"] for stat in quantities.values())
         for case, quantities in sorted(histories.items())
         if quantities
     }
+    if not drifts:
+        return None
     shown = sorted(drifts, key=lambda case: (-drifts[case], case))[:CONVERGENCE_CASES_SHOWN]
+    arguments = ({case: histories[case] for case in shown}, drifts, failed, limit)
+    return Drawing("convergence", _convergence, arguments)
+
+
+def _convergence(
+    shown: dict[str, dict[str, dict]], drifts: dict[str, float], failed: set[str], limit: float
+) -> plt.Figure:
+    """Left: the report-file histories of the `shown` cases (largest drift first) over their
+    windows, as deviation from the window mean relative to that mean. Right: each shown case's
+    largest drift against the limit; `drifts` is that of every case with histories."""
+    figure, (history_axes, drift_axes) = plt.subplots(
+        1, 2, figsize=(11.0, 4.6), gridspec_kw={"width_ratios": [1.6, 1.0]}, layout="constrained"
+    )  # constrained: room for the case names between the panels
+    _histories_panel(history_axes, shown, failed, len(drifts))
+    cases = list(shown)
+    drift_axes.barh(
+        cases,
+        [max(drifts[n], 1e-12) for n in cases],
+        color=["tab:red" if n in failed else "tab:green" for n in cases],
+    )
+    drift_axes.axvline(limit, color="black", linestyle="--", label=f"limit {limit:g}")
+    drift_axes.set_xscale("log")
+    drift_axes.tick_params(axis="y", labelsize=6)
+    drift_axes.invert_yaxis()
+    drift_axes.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0)
+    drift_axes.set_xlabel("largest drift of the window mean (relative)")
+    drift_axes.set_title(
+        f"Convergence check per case ({len(failed & set(drifts))} of {len(drifts)} failed, in red)",
+        fontsize=9,
+    )
+    return figure
+
+
+def _histories_panel(axes, shown: dict[str, dict[str, dict]], failed: set[str], total: int):
+    """Each quantity's history of every shown case (of `total` with histories), failed in red."""
     for case in sorted(shown):
         bad = case in failed
-        for _, stat in sorted(histories[case].items()):
+        for _, stat in sorted(shown[case].items()):
             values = np.asarray(stat["history"])
             steps = np.linspace(stat["first"], stat["last"], len(values)) - stat["last"]
-            history_axes.plot(
+            axes.plot(
                 steps,
                 (values - stat["mean"]) / (abs(stat["mean"]) or 1.0),
                 color="tab:red" if bad else "0.35",
                 alpha=0.9 if bad else 0.3,
                 linewidth=1.2 if bad else 0.7,
             )
-    history_axes.set_xlabel("Iteration or time step, relative to the last one")
-    history_axes.set_ylabel("(value − window mean) / |window mean|")
-    history_axes.ticklabel_format(axis="y", style="sci", scilimits=(-3, 3))
+    axes.set_xlabel("Iteration or time step, relative to the last one")
+    axes.set_ylabel("(value − window mean) / |window mean|")
+    axes.ticklabel_format(axis="y", style="sci", scilimits=(-3, 3))
     what = "Report-file histories over the averaging window"
-    if len(shown) < len(drifts):
-        what += f" ({len(shown)} of {len(drifts)} cases: the largest drifts)"
-    history_axes.set_title(what, fontsize=9)
-    if drifts:
-        drift_axes.barh(
-            shown,
-            [max(drifts[n], 1e-12) for n in shown],
-            color=["tab:red" if n in failed else "tab:green" for n in shown],
-        )
-        drift_axes.axvline(limit, color="black", linestyle="--", label=f"limit {limit:g}")
-        drift_axes.set_xscale("log")
-        drift_axes.tick_params(axis="y", labelsize=6)
-        drift_axes.invert_yaxis()
-        drift_axes.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0)
-    else:
-        for axes in (history_axes, drift_axes):
-            axes.text(
-                0.5,
-                0.5,
-                "no report-file histories:\nevery case came from force tables",
-                ha="center",
-                va="center",
-                transform=axes.transAxes,
-            )
-            axes.set_xticks([])
-            axes.set_yticks([])
-    drift_axes.set_xlabel("largest drift of the window mean (relative)")
-    title = "Convergence check per case"
-    if drifts:
-        title += f" ({len(failed & set(drifts))} of {len(drifts)} failed, in red)"
-    drift_axes.set_title(title, fontsize=9)
-    return figure
+    if len(shown) < total:
+        what += f" ({len(shown)} of {total} cases: the largest drifts)"
+    axes.set_title(what, fontsize=9)
 
 
 def _surfaces(params: dict, cases: pd.DataFrame, mach_range, alpha_range) -> plt.Figure:

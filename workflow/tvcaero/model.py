@@ -24,14 +24,14 @@ import numpy as np
 
 from . import damping
 from .atmosphere import standard_atmosphere
-from .errors import CoefficientsFileError, TvcaeroError
-from .export import (
+from .document import (
     READABLE_SCHEMA_VERSIONS,
-    fin_geometry,
+    fin_set,
     load_json,
     max_mach,
     validate_coefficients,
 )
+from .errors import CoefficientsFileError, TvcaeroError
 from .models import MODELS
 
 _RANGE_TOLERANCE = 1e-9
@@ -93,9 +93,6 @@ class AeroModel:
             ),
         )
         dynamic = document["dynamic"]
-        geometry = {
-            k: v if k == "fin_count" else v["value"] for k, v in dynamic["geometry"].items()
-        }
         area = document["reference"]["area"]["value"]
         length = document["reference"]["length"]["value"]
         options = dynamic["options"]
@@ -103,14 +100,14 @@ class AeroModel:
             self,
             "_damping",
             damping.FinSetDamping.build(
-                fin_geometry(geometry),
+                fin_set(document),
                 area,
                 length,
                 fin_count_factor=options["fin_count_factor"],
                 body_interference=options["body_interference"],
             ),
         )
-        set_(self, "_cg", geometry["cg_from_nose"])
+        set_(self, "_cg", dynamic["geometry"]["cg_from_nose"]["value"])
         set_(self, "_consts", (area, length))
         set_(self, "_warned", set())
 

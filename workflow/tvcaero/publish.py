@@ -167,9 +167,29 @@ def forget(steps_outputs: Sequence[str | Path]) -> None:
     fails again on the same bad input: Snakemake does not rerun a step whose output a failure
     deleted while outputs downstream of it still exist, and would report "Nothing to be
     done" over a stale ``fits/``. ``fits/`` itself is left as it is; the case cache keeps the
-    rerun of the reduction cheap."""
-    for path in steps_outputs:
-        Path(path).unlink(missing_ok=True)
+    rerun of the reduction cheap. A folder output (the figures) is removed with its files."""
+    for path in map(Path, steps_outputs):
+        if path.is_dir() and not path.is_symlink():
+            shutil.rmtree(path)
+        else:
+            path.unlink(missing_ok=True)
+
+
+def folder_files(products: dict[str, Path]) -> dict[str, Path]:
+    """`products` (name → source) with every source folder replaced by its files, each named
+    ``<folder's name>/<path in the folder>``, so that a step whose set of files depends on the
+    data (the figures) publishes whatever its folder holds. Hidden files are not products: they
+    are Snakemake's ``.snakemake_timestamp`` of a folder output and temporary files."""
+    files = {}
+    for name, source in products.items():
+        if not source.is_dir():
+            files[name] = source
+            continue
+        for path in sorted(source.rglob("*")):
+            relative = path.relative_to(source)
+            if path.is_file() and not any(part.startswith(".") for part in relative.parts):
+                files[f"{name}/{relative.as_posix()}"] = path
+    return files
 
 
 def publish_targets(manifest: str, republish: str) -> list[str]:
@@ -181,7 +201,8 @@ def publish_targets(manifest: str, republish: str) -> list[str]:
 
 def main(argv: Sequence[str] | None = None) -> None:
     """``python -m tvcaero.publish LOG FOLDER MANIFEST SOURCE… NAME…``: publish each source
-    under the name in the same position (the workflow's publish step)."""
+    under the name in the same position, a source folder as its files (:func:`folder_files`;
+    the workflow's publish step)."""
     from tvcaero.steps import run_logged
 
     paths = list(sys.argv[1:] if argv is None else argv)
@@ -190,7 +211,7 @@ def main(argv: Sequence[str] | None = None) -> None:
     log_file, folder, manifest, *pairs = paths
     half = len(pairs) // 2
     products = dict(zip(pairs[half:], map(Path, pairs[:half]), strict=True))
-    run_logged(log_file, publish, products, Path(folder), Path(manifest))
+    run_logged(log_file, publish, folder_files(products), Path(folder), Path(manifest))
 
 
 if __name__ == "__main__":

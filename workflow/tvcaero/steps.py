@@ -12,14 +12,20 @@ import json
 import logging
 import sys
 import time
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from contextlib import contextmanager
 from fnmatch import fnmatchcase
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from .errors import ConvergenceError, ReductionError, TvcaeroError
 from .files import dumps_json, sha256, write_atomic
+
+if TYPE_CHECKING:
+    import pandas as pd
+
+    from .config import DampingOptions, Geometry, ModelSettings, Reference, TableGrid
+    from .model import AeroModel
 
 log = logging.getLogger("tvcaero")
 
@@ -237,114 +243,49 @@ def fit_step(
     table_csv: str,
     table_md: str,
     table_tex: str,
-    reference: dict,
-    reference_text: dict,
+    reference: Reference,
     half_domain: bool,
-    geometry: dict,
-    geometry_text: dict,
-    damping: dict,
-    convergence: dict,
-    max_mach: float,
-) -> None:
-    """Fit the models to every case and write the coefficients file (with the damping inputs
-    `geometry` [m] and options `damping`, and config ``model.max_mach``), the case table and
-    the regression tables."""
+    geometry: Geometry,
+    damping: DampingOptions,
+    convergence: Mapping[str, Any],
+    model: ModelSettings,
+) -> tuple[AeroModel, pd.DataFrame]:
+    """Fit the models to every case and write the coefficients file (validated once, here),
+    the case table and the regression tables; the model and the case records (sorted by Mach,
+    α and case), for the products drawn from them."""
     import pandas as pd
 
     from . import tables
-    from .export import coefficients_document, dynamic_block, validate_coefficients
+    from .document import coefficients_document
     from .fitting import fit_coefficient
+    from .model import AeroModel
     from .models import MODELS
 
     records = json.loads(Path(case_records).read_text())
     frame = pd.DataFrame(records).sort_values(["mach", "alpha_deg", "case"], kind="stable")
-    records = frame.to_dict("records")
     fits = {
         name: fit_coefficient(name, frame["alpha_deg"], frame["mach"], frame[name], frame["file"])
         for name in MODELS
     }
     for fit in fits.values():
         log.info("%s: %s, MRE %.3f %%", fit.name, fit.values, fit.mre_percent)
-    dynamic = dynamic_block(geometry, geometry_text, damping)
     document = coefficients_document(
-        fits, records, reference, reference_text, half_domain, dynamic, convergence, max_mach
+        fits,
+        frame.to_dict("records"),
+        reference=reference,
+        geometry=geometry,
+        damping=damping,
+        half_domain=half_domain,
+        convergence=convergence,
+        model=model,
     )
-    validate_coefficients(document)
+    evaluator = AeroModel(document, "coefficients document")  # checks it against the schema
     write_atomic(coefficients, dumps_json(document))
-    write_atomic(cases, case_table(frame).to_csv(index=False, lineterminator="\n"))
+    write_atomic(cases, tables.case_table(frame).to_csv(index=False, lineterminator="\n"))
     write_atomic(table_csv, tables.to_csv(document))
     write_atomic(table_md, tables.to_markdown(document))
     write_atomic(table_tex, tables.to_latex(document))
-
-
-#: Columns of ``fits/cases.csv`` and their names there (units in the names).
-CASE_COLUMNS = {
-    "case": "case",
-    "file": "file",
-    "alpha_deg": "alpha_deg",
-    "mach": "mach",
-    "pressure": "pressure_pa",
-    "temperature": "temperature_k",
-    "density": "density_kg_m3",
-    "velocity": "velocity_m_s",
-    "dynamic_pressure": "dynamic_pressure_pa",
-    "lift": "lift_n",
-    "drag": "drag_n",
-    "pitching_moment": "pitching_moment_nm",
-    "CL": "CL",
-    "CD": "CD",
-    "CM": "CM",
-}
-
-
-def case_table(frame):
-    """The per-case table of ``fits/cases.csv``: state, dimensional loads, coefficients, and
-    for report-file cases the window statistics of each quantity (SI: N or N·m)."""
-    import pandas as pd
-
-    table = frame[list(CASE_COLUMNS)].rename(columns=CASE_COLUMNS).reset_index(drop=True)
-    statistics = [
-        {
-            f"{name}_{key}": value
-            for name, stat in record.items()
-            for key, value in stat.items()
-            if key not in ("name", "kind", "history")
-        }
-        for record in frame["convergence"]
-    ]
-    drifts = [
-        max((s["drift"] for s in record.values()), default=float("nan"))
-        for record in frame["convergence"]
-    ]
-    table["converged"] = list(frame["converged"])
-    table["max_drift"] = drifts
-    return pd.concat([table, pd.DataFrame(statistics, index=table.index)], axis=1)
-
-
-def figures_step(
-    coefficients: str,
-    cases: str,
-    records: str,
-    style: str,
-    outputs: Sequence[str],
-    processes: int = 1,
-) -> None:
-    """Draw Figures 5–8 from the coefficients file and the case table, and the convergence
-    figure from the case records, into the outputs' folder (in up to `processes` processes)."""
-    import pandas as pd
-
-    from .export import load_json, validate_coefficients
-    from .figures import figure_paths, write_figures
-
-    document = load_json(coefficients)
-    validate_coefficients(document, coefficients)
-    frame = pd.read_csv(cases).rename(columns={v: k for k, v in CASE_COLUMNS.items()})
-    directory = Path(outputs[0]).parent
-    expected = sorted(map(str, figure_paths(directory)))
-    if sorted(map(str, outputs)) != expected:
-        raise TvcaeroError(f"the figures rule must declare exactly {expected}")
-    histories = {r["case"]: r["convergence"] for r in json.loads(Path(records).read_text())}
-    write_figures(document, frame, histories, directory, style, processes)
+    return evaluator, frame
 
 
 def products_step(
@@ -352,27 +293,27 @@ def products_step(
     style: str,
     *,
     fit_outputs: dict[str, str],
-    figures: Sequence[str],
-    tables: Sequence[str],
-    fit_settings: dict[str, Any],
-    grid: dict,
+    figures: str,
+    tables: str,
+    grid: TableGrid,
     processes: int = 1,
+    **settings: Any,
 ) -> None:
     """Everything built from the case records, in one job: the fit and its files
-    (:func:`fit_step`), the lookup tables and the figures (:func:`figures_step`, in up to
-    `processes` processes). The time of each part goes to the log (read by the benchmarks)."""
+    (:func:`fit_step`, with `settings`), then from the fitted model in memory the lookup tables
+    into the folder `tables` and the figures into the folder `figures` (in up to `processes`
+    processes). The time of each part goes to the log (read by the benchmarks)."""
+    from . import figures as drawing
     from .export.lookup import write_tables
 
     with _timed("fit"):
-        fit_step(records, **fit_outputs, **fit_settings)
+        model, frame = fit_step(records, **fit_outputs, **settings)
     with _timed("lookup tables"):
-        written = write_tables(fit_outputs["coefficients"], grid, Path(tables[0]).parent)
-    if sorted(map(str, written)) != sorted(map(str, tables)):
-        raise TvcaeroError(f"the products rule must declare the tables {sorted(map(str, written))}")
+        write_tables(model, grid, tables, Path(fit_outputs["coefficients"]).name)
     with _timed("figures"):
-        figures_step(
-            fit_outputs["coefficients"], fit_outputs["cases"], records, style, figures, processes
-        )
+        histories = dict(zip(frame["case"], frame["convergence"], strict=True))
+        with drawing.figure_pool(processes) as pool:
+            drawing.write_figures(model.document, frame, histories, figures, style, pool)
 
 
 @contextmanager

@@ -1,14 +1,19 @@
-"""The regression table in the layout of the paper's Table 2, as CSV, Markdown and LaTeX.
+"""The tables of ``fits/``: the case table (``cases.csv``) and the regression table in the
+layout of the paper's Table 2, as CSV, Markdown and LaTeX.
 
-Rows A, B, C, D, then the mean and maximum relative errors; columns C_L, C_D, C_M. Values come
-from the coefficients document, so the table always shows what consumers read.
+The regression table has rows A, B, C, D, then the mean and maximum relative errors; columns
+C_L, C_D, C_M. Its values come from the coefficients document, so the table always shows what
+consumers read.
 """
 
 from __future__ import annotations
 
 import csv
 import io
-from typing import Any
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 COLUMNS = ("CL", "CD", "CM")
 _LATEX_NAMES = {"CL": "$C_L$", "CD": "$C_D$", "CM": "$C_M$"}
@@ -103,3 +108,48 @@ def to_latex(document: dict[str, Any]) -> str:
         )
         + "\n"
     )
+
+
+#: Columns of ``fits/cases.csv`` and their names there (units in the names).
+CASE_COLUMNS = {
+    "case": "case",
+    "file": "file",
+    "alpha_deg": "alpha_deg",
+    "mach": "mach",
+    "pressure": "pressure_pa",
+    "temperature": "temperature_k",
+    "density": "density_kg_m3",
+    "velocity": "velocity_m_s",
+    "dynamic_pressure": "dynamic_pressure_pa",
+    "lift": "lift_n",
+    "drag": "drag_n",
+    "pitching_moment": "pitching_moment_nm",
+    "CL": "CL",
+    "CD": "CD",
+    "CM": "CM",
+}
+
+
+def case_table(frame: pd.DataFrame) -> pd.DataFrame:
+    """The per-case table of ``fits/cases.csv`` from the case records `frame`: state,
+    dimensional loads, coefficients, and for report-file cases the window statistics of each
+    quantity (SI: N or N·m)."""
+    import pandas as pd
+
+    table = frame[list(CASE_COLUMNS)].rename(columns=CASE_COLUMNS).reset_index(drop=True)
+    statistics = [
+        {
+            f"{name}_{key}": value
+            for name, stat in record.items()
+            for key, value in stat.items()
+            if key not in ("name", "kind", "history")
+        }
+        for record in frame["convergence"]
+    ]
+    drifts = [
+        max((s["drift"] for s in record.values()), default=float("nan"))
+        for record in frame["convergence"]
+    ]
+    table["converged"] = list(frame["converged"])
+    table["max_drift"] = drifts
+    return pd.concat([table, pd.DataFrame(statistics, index=table.index)], axis=1)

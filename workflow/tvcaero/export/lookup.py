@@ -17,13 +17,12 @@ from typing import Any
 
 import numpy as np
 
-from ..config import grid_axis
+from ..config import TableGrid
 from ..errors import ConfigError
 from ..files import write_atomic
 from ..model import AeroModel
+from ..outputs import GRID_FILES, LONG_FILE
 
-GRID_FILES = {"CL": "CL_mach_alpha.csv", "CD": "CD_mach_alpha.csv", "CM": "CM_mach_alpha.csv"}
-LONG_FILE = "coefficients_long.csv"
 _NAMES = {
     "CL": "lift coefficient C_L (wind axes)",
     "CD": "drag coefficient C_D (wind axes, along the flow)",
@@ -44,14 +43,13 @@ LONG_COLUMNS = (
 
 
 def write_tables(
-    coefficients: str | Path, grid: dict[str, dict[str, float]], directory: str | Path
+    model: AeroModel, grid: TableGrid, directory: str | Path, source: str = "coefficients.json"
 ) -> list[Path]:
-    """Write the grid tables and the long table for `coefficients` into `directory`; `grid`
-    is config.yaml's ``tables`` (``alpha_deg`` and ``mach``, each ``min``, ``max``, ``step``)."""
-    model = AeroModel.from_json(coefficients)
-    alpha = grid_axis(*(grid["alpha_deg"][k] for k in ("min", "max", "step")), "alpha_deg")
-    mach = grid_axis(*(grid["mach"][k] for k in ("min", "max", "step")), "mach")
-    _check_mach_limit(mach, model, coefficients)
+    """Write the grid tables and the long table of `model` on `grid` (config.yaml's
+    ``tables``) into `directory`; the headers name `source`, the model's coefficients file."""
+    alpha = grid.alpha_deg.points("alpha_deg")
+    mach = grid.mach.points("mach")
+    _check_mach_limit(mach, model, source)
     mach_grid, alpha_grid = np.meshgrid(mach, alpha, indexing="ij")
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # the extrapolated cells are marked in the files
@@ -59,7 +57,7 @@ def write_tables(
         rates = model.rate_derivatives(mach_grid)
         fine = _fine_grid_error(model, mach, alpha, values)
     outside = _outside(model.document["validity"], mach_grid, alpha_grid)
-    header = _header(model, coefficients, mach, alpha, grid, fine)
+    header = _header(model, source, mach, alpha, grid, fine)
     directory = Path(directory)
     written = []
     for name, file in GRID_FILES.items():
@@ -82,13 +80,13 @@ def _check_mach_limit(mach: np.ndarray, model: AeroModel, source) -> None:
         )
 
 
-def _header(model: AeroModel, source, mach, alpha, grid, fine) -> list[str]:
+def _header(model: AeroModel, source: str, mach, alpha, grid: TableGrid, fine) -> list[str]:
     validity = model.document["validity"]
     reference = model.document["reference"]
     return [
         f"source: {Path(source).name} (tvcaero; schema {model.document['schema_version']})",
-        f"Mach: {mach[0]:g} to {mach[-1]:g} step {grid['mach']['step']:g}; "
-        f"alpha [deg]: {alpha[0]:g} to {alpha[-1]:g} step {grid['alpha_deg']['step']:g}",
+        f"Mach: {mach[0]:g} to {mach[-1]:g} step {grid.mach.step:g}; "
+        f"alpha [deg]: {alpha[0]:g} to {alpha[-1]:g} step {grid.alpha_deg.step:g}",
         f"reference: S_ref = {_rounded(reference['area'])}, "
         f"d = {_rounded(reference['length'])}, "
         f"moment centre {_rounded(reference['moment_center'])} (export frame), "

@@ -19,6 +19,8 @@ from tvcaero.models import MODELS
 from tvcaero.outputs import FIGURES
 from tvcaero.tables import CASE_COLUMNS
 
+DATA_FIGURES = [n for n in FIGURES if n.startswith("fig")]
+
 
 def _published_inputs():
     document = json.loads((ROOT / "fits" / "coefficients.json").read_text())
@@ -46,6 +48,22 @@ def test_figures_drawn_in_parallel_are_byte_identical_to_drawn_in_one_process(tm
     assert {p.stem for p in one} == set(FIGURES)
     for single, parallel in zip(one, two, strict=True):
         assert single.read_bytes() == parallel.read_bytes(), single.name
+
+
+def test_no_convergence_figure_when_no_case_has_histories(tmp_path):
+    """Cases from force tables only: Figures 5–8 are drawn and no convergence figure (it was an
+    empty figure saying "no report-file histories"); one case with histories brings it back."""
+    document, cases = _published_inputs()
+    assert [d.name for d in figures.drawings(document, cases, {})] == DATA_FIGURES
+    assert [d.name for d in figures.drawings(document, cases, {c: {} for c in cases["case"]})] == (
+        DATA_FIGURES
+    )
+    written = figures.write_figures(document, cases, {}, tmp_path)
+    expected = [f"{name}.{ext}" for name in DATA_FIGURES for ext in ("png", "pdf")]
+    assert [p.name for p in written] == expected
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(expected)
+    with_history = {"alpha5_mach0.5": {"lift": _history(1e-3)}}
+    assert figures.drawings(document, cases, with_history)[-1].name == "convergence"
 
 
 def _history(drift: float) -> dict:
@@ -88,9 +106,6 @@ def _drawn(document, cases, name: str) -> plt.Figure:
         figure = drawing.draw()
         figure.draw_without_rendering()
     return figure
-
-
-DATA_FIGURES = [n for n in FIGURES if n.startswith("fig")]
 
 
 @pytest.mark.parametrize("name", DATA_FIGURES)

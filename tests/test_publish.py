@@ -272,3 +272,37 @@ def test_a_failed_run_fails_again_until_its_input_is_fixed(finished_run, tmp_pat
         result = snakemake(directory)
         assert result.returncode != 0 and message in result.stderr, result.stderr[-2000:]
         assert _digests(directory / "fits") == before
+
+
+def test_forget_removes_a_folder_output_with_its_files(tmp_path):
+    """The figures are a directory() output: after a failure, forget removes that folder (it
+    raised IsADirectoryError on it, in onerror) as well as the files."""
+    figures, record = tmp_path / "build" / "figures", tmp_path / "build" / "cases.json"
+    figures.mkdir(parents=True)
+    (figures / "fig5_lift_vs_mach.png").write_bytes(b"png")
+    (figures / ".snakemake_timestamp").write_bytes(b"")
+    record.write_text("[]\n")
+    publish.forget([record, figures, tmp_path / "build" / "never_written.csv"])
+    assert list((tmp_path / "build").iterdir()) == []
+
+
+def test_a_source_folder_is_published_as_the_files_it_holds(tmp_path):
+    """A folder product (the figures, whose set depends on the data) is published as its files
+    under the folder's name; Snakemake's .snakemake_timestamp and temporaries are not."""
+    source = tmp_path / "build" / "figures"
+    source.mkdir(parents=True)
+    for name in ("fig5_lift_vs_mach.png", "fig5_lift_vs_mach.pdf", ".snakemake_timestamp"):
+        (source / name).write_bytes(name.encode())
+    (source / ".fig7.png.tmp123").write_bytes(b"half")
+    table = tmp_path / "build" / "cases.csv"
+    table.write_text("case\n")
+    files = publish.folder_files({"figures": source, "cases.csv": table})
+    assert files == {
+        "cases.csv": table,
+        "figures/fig5_lift_vs_mach.pdf": source / "fig5_lift_vs_mach.pdf",
+        "figures/fig5_lift_vs_mach.png": source / "fig5_lift_vs_mach.png",
+    }
+    publish.publish(files, tmp_path / "fits", tmp_path / "build" / "publish.json")
+    assert _digests(tmp_path / "fits") == {
+        name: hashlib.sha256(path.read_bytes()).hexdigest() for name, path in files.items()
+    }

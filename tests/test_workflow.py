@@ -292,7 +292,12 @@ def test_report_builds(run_copy):
     result = snakemake(directory, "--report", "report.html")
     assert result.returncode == 0, result.stderr[-3000:]
     html = (directory / "report.html").read_text()
-    assert "fig5_lift_vs_mach.png" in html and "coefficients.json" in html
+    assert "coefficients.json" in html
+    # every figure of the figures folder, each with its own caption
+    for figure in sorted((directory / "fits" / "figures").glob("*.png")):
+        assert figure.name in html, figure.name
+    for caption in ("Fig. 5: lift coefficient", "Fig. 6: pitching-moment", "Fig. 8: the fitted"):
+        assert caption in html, caption
     # the regression table and the case table are shown inline, cell by cell, not only as
     # downloads (issue 10)
     for table in ("regression_table.csv", "cases.csv"):

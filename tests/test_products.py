@@ -1,0 +1,68 @@
+"""The products job reads what it is handed: the fitted model and the case records go in memory
+to the tables, lookup tables and figures; the coefficients document is validated once."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pandas as pd
+
+from conftest import ROOT
+from tvcaero import document, model
+from tvcaero.config import load_settings
+from tvcaero.configfile import read_config
+from tvcaero.outputs import TABLE_FILES
+from tvcaero.steps import products_step
+
+FIT_FILES = {
+    "coefficients": "coefficients.json",
+    "cases": "cases.csv",
+    "table_csv": "regression_table.csv",
+    "table_md": "regression_table.md",
+    "table_tex": "regression_table.tex",
+}
+
+
+def test_products_validate_once_read_nothing_back_and_equal_the_run(
+    finished_run, tmp_path, monkeypatch
+):
+    """From the run's case records, products_step writes every product of that run byte for
+    byte, validates the document once (it did three times: after the fit, in the lookup
+    tables' AeroModel, in the figures) and reads neither the coefficients file nor cases.csv
+    back."""
+    validations = []
+
+    def counted(*args, **kwargs):
+        validations.append(args[1:])
+        return validate(*args, **kwargs)
+
+    validate = document.validate_coefficients
+    monkeypatch.setattr(model, "validate_coefficients", counted)
+    monkeypatch.setattr(document, "validate_coefficients", counted)
+    monkeypatch.setattr(pd, "read_csv", lambda *a, **k: (_ for _ in ()).throw(AssertionError(a)))
+    monkeypatch.setattr(document, "load_json", lambda *a: (_ for _ in ()).throw(AssertionError(a)))
+    settings = load_settings(*read_config(ROOT / "config.yaml", [], {}))
+    products_step(
+        str(finished_run / "build" / "cases.json"),
+        str(ROOT / "workflow" / "tvcaero.mplstyle"),
+        fit_outputs={key: str(tmp_path / name) for key, name in FIT_FILES.items()},
+        figures=str(tmp_path / "figures"),
+        tables=str(tmp_path / "tables"),
+        grid=settings.tables,
+        reference=settings.reference,
+        half_domain=settings.half_domain,
+        geometry=settings.geometry,
+        damping=settings.damping,
+        convergence=settings.convergence,
+        model=settings.model,
+        processes=2,
+    )
+    assert len(validations) == 1
+    published = finished_run / "fits"
+    names = [*FIT_FILES.values(), *(f"tables/{t}" for t in TABLE_FILES)]
+    names += [p.relative_to(published).as_posix() for p in (published / "figures").iterdir()]
+    for name in names:
+        assert (tmp_path / name).read_bytes() == (published / name).read_bytes(), name
+    produced = {p.relative_to(tmp_path).as_posix() for p in tmp_path.rglob("*") if p.is_file()}
+    assert produced == set(names)
+    assert not any(Path(n).stem == "convergence" for n in names)  # no histories here

@@ -82,6 +82,25 @@ def test_long_table_rows_and_rate_derivatives():
         assert row["extrapolated"] == "0"  # the shipped grid lies inside the fitted range
 
 
+def test_extrapolated_is_set_exactly_outside_the_fitted_range(tmp_path):
+    """A grid wider than the fitted range (|α| <= 5°, 0.2 <= Mach <= 0.7 in fits/): the flag
+    is 1 exactly at the cells with |α| > 5 or Mach < 0.2 or Mach > 0.7, and each value is the
+    evaluator's."""
+    grid = TableGrid(alpha_deg=GridAxis(-7.5, 7.5, 2.5), mach=GridAxis(0.1, 0.8, 0.1))
+    write_tables(MODEL, grid, tmp_path)
+    lines = (tmp_path / LONG_FILE).read_text().splitlines()
+    rows = list(csv.DictReader(line for line in lines if not line.startswith("#")))
+    assert len(rows) == 8 * 7
+    for row in rows:
+        mach, alpha = float(row["mach"]), float(row["alpha_deg"])
+        outside = abs(alpha) > 5 or mach < 0.2 or mach > 0.7
+        assert row["extrapolated"] == ("1" if outside else "0"), (mach, alpha)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            assert float(row["CL"]) == MODEL.coefficients(alpha, mach)["CL"]
+    assert sum(row["extrapolated"] == "1" for row in rows) == 8 * 7 - 6 * 5
+
+
 def test_rate_derivatives_are_the_small_rate_slopes():
     """∂C/∂q̂ from the evaluator's own rate terms at a small rate: q̂ = q d/(2V)."""
     v, d, q = 180.0, MODEL.reference_length, 1e-4

@@ -180,6 +180,14 @@ class AeroModel:
         cg = self._cg if x_cg is None else _array("x_cg", x_cg)
         return _broadcast(self._evaluate(a, m, q, p, v, cg, np))
 
+    def extrapolated(self, alpha_deg, mach) -> np.ndarray:
+        """True where (α [deg], Mach) leaves the fitted range (|α| above its largest α, Mach
+        outside its range, each to 1e-9): where the models are extrapolations, and a call
+        warns (:class:`ExtrapolationWarning`)."""
+        alpha_max, mach_min, mach_max, _ = self._validity
+        alpha, mach = np.abs(np.asarray(alpha_deg, float)), np.asarray(mach, float)
+        return _outside(alpha, 0.0, alpha_max) | _outside(mach, mach_min, mach_max)
+
     def rate_derivatives(self, mach, x_cg=None) -> dict[str, Any]:
         """``CL_qhat``, ``CM_qhat``, ``Cl_phat``: the damping derivatives at zero rate per
         non-dimensional rate q̂ = q·d/(2V), p̂ = p·d/(2V) [1/rad], for consumers that want
@@ -364,10 +372,15 @@ def _all_numbers(*values) -> bool:
     return _NUMBER_TYPES.issuperset(map(type, values))
 
 
+def _outside(value, low: float, high: float):
+    """`value` (a float, or elementwise an array) outside [low, high] by more than the
+    tolerance: the one test of the fitted range."""
+    return (value < low - _RANGE_TOLERANCE) | (value > high + _RANGE_TOLERANCE)
+
+
 def _beyond(value, low: float, high: float, xp) -> bool:
-    if xp is math:
-        return value < low - _RANGE_TOLERANCE or value > high + _RANGE_TOLERANCE
-    return bool(np.any((value < low - _RANGE_TOLERANCE) | (value > high + _RANGE_TOLERANCE)))
+    """Any of `value` :func:`_outside` [low, high]."""
+    return _outside(value, low, high) if xp is math else bool(np.any(_outside(value, low, high)))
 
 
 def _check_positive(value, name: str) -> None:

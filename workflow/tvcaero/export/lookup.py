@@ -56,7 +56,7 @@ def write_tables(
         values = model.coefficients(alpha_grid, mach_grid)
         rates = model.rate_derivatives(mach_grid)
         fine = _fine_grid_error(model, mach, alpha, values)
-    outside = _outside(model.document["validity"], mach_grid, alpha_grid)
+    outside = model.extrapolated(alpha_grid, mach_grid)
     header = _header(model, source, mach, alpha, grid, fine)
     directory = Path(directory)
     written = []
@@ -140,14 +140,6 @@ def _long_csv(header, mach_grid, alpha_grid, values: dict[str, Any], outside) ->
     for index in np.ndindex(mach_grid.shape):
         writer.writerow([*(repr(float(c[index])) for c in columns), int(outside[index])])
     return "\n".join(lines) + "\n" + buffer.getvalue()
-
-
-def _outside(validity, mach, alpha) -> np.ndarray:
-    return (
-        (np.abs(alpha) > validity["alpha_deg"]["max"] + 1e-9)
-        | (mach < validity["mach"]["min"] - 1e-9)
-        | (mach > validity["mach"]["max"] + 1e-9)
-    )
 
 
 def _fine_grid_error(model: AeroModel, mach, alpha, values) -> dict[str, float]:

@@ -4,7 +4,7 @@ The pipeline (a Snakemake workflow at the repository root) reads Fluent force an
 reports (:mod:`tvcaero.fluent`), reduces each case to lift, drag and pitching moment and their
 coefficients (:mod:`tvcaero.reduce`), fits the modified Prandtl–Glauert regressions of
 Negandhi et al. (:mod:`tvcaero.models`, :mod:`tvcaero.fitting`) and writes
-``fits/coefficients.json`` (:mod:`tvcaero.export`), the regression table
+``fits/coefficients.json`` (:mod:`tvcaero.document`), the regression table
 (:mod:`tvcaero.tables`) and the paper's figures (:mod:`tvcaero.figures`).
 
 The evaluator, :class:`AeroModel` (:mod:`tvcaero.model`), combines the fitted static models

@@ -373,35 +373,7 @@ def _surfaces(params: dict, cases: pd.DataFrame, mach_range, alpha_range) -> plt
             cstride=2,
             zorder=1,
         )
-        model = evaluate(MODELS[name], params[name], cases["alpha_deg"], cases["mach"])
-        above = cases[name] >= model
-        for label, where, face in (
-            ("CFD at or above the model", above, "black"),
-            ("CFD below the model", ~above, "white"),
-        ):
-            handles[label] = axes.scatter(
-                cases.loc[where, "mach"],
-                cases.loc[where, "alpha_deg"],
-                cases.loc[where, name],
-                facecolor=face,
-                edgecolor="black",
-                linewidths=0.8,
-                s=16,
-                depthshade=False,
-                zorder=3,
-            )
-        flagged = cases[~cases["converged"]]
-        if len(flagged):
-            handles["not converged (kept)"] = axes.scatter(
-                flagged["mach"],
-                flagged["alpha_deg"],
-                flagged[name],
-                color="tab:red",
-                marker="x",
-                s=40,
-                depthshade=False,
-                zorder=4,
-            )
+        handles.update(_case_points(axes, name, params[name], cases))
         axes.set_xlabel(_MACH_LABEL, fontsize=8)
         axes.set_ylabel(_ALPHA_LABEL, fontsize=8)
         axes.set_zlabel(_LABELS[name].replace(" (restoring +)", ""), fontsize=8)
@@ -418,3 +390,39 @@ def _surfaces(params: dict, cases: pd.DataFrame, mach_range, alpha_range) -> plt
         fontsize=8,
     )
     return figure
+
+
+def _case_points(axes, name: str, values: dict, cases: pd.DataFrame) -> dict[str, Any]:
+    """Fig 8's CFD points on the surface of `name`: filled at or above the model, open below,
+    crossed out where not converged; the legend handles by label."""
+    handles = {}
+    model = evaluate(MODELS[name], values, cases["alpha_deg"], cases["mach"])
+    above = cases[name] >= model
+    for label, where, face in (
+        ("CFD at or above the model", above, "black"),
+        ("CFD below the model", ~above, "white"),
+    ):
+        handles[label] = axes.scatter(
+            cases.loc[where, "mach"],
+            cases.loc[where, "alpha_deg"],
+            cases.loc[where, name],
+            facecolor=face,
+            edgecolor="black",
+            linewidths=0.8,
+            s=16,
+            depthshade=False,
+            zorder=3,
+        )
+    flagged = cases[~cases["converged"]]
+    if len(flagged):
+        handles["not converged (kept)"] = axes.scatter(
+            flagged["mach"],
+            flagged["alpha_deg"],
+            flagged[name],
+            color="tab:red",
+            marker="x",
+            s=40,
+            depthshade=False,
+            zorder=4,
+        )
+    return handles

@@ -24,14 +24,14 @@ import numpy as np
 
 from . import damping
 from .atmosphere import standard_atmosphere
-from .errors import CoefficientsFileError, TvcaeroError
-from .export import (
+from .document import (
     READABLE_SCHEMA_VERSIONS,
-    fin_geometry,
+    fin_set,
     load_json,
     max_mach,
     validate_coefficients,
 )
+from .errors import CoefficientsFileError, TvcaeroError
 from .models import MODELS
 
 _RANGE_TOLERANCE = 1e-9
@@ -93,9 +93,6 @@ class AeroModel:
             ),
         )
         dynamic = document["dynamic"]
-        geometry = {
-            k: v if k == "fin_count" else v["value"] for k, v in dynamic["geometry"].items()
-        }
         area = document["reference"]["area"]["value"]
         length = document["reference"]["length"]["value"]
         options = dynamic["options"]
@@ -103,14 +100,14 @@ class AeroModel:
             self,
             "_damping",
             damping.FinSetDamping.build(
-                fin_geometry(geometry),
+                fin_set(document),
                 area,
                 length,
                 fin_count_factor=options["fin_count_factor"],
                 body_interference=options["body_interference"],
             ),
         )
-        set_(self, "_cg", geometry["cg_from_nose"])
+        set_(self, "_cg", dynamic["geometry"]["cg_from_nose"]["value"])
         set_(self, "_consts", (area, length))
         set_(self, "_warned", set())
 
@@ -182,6 +179,14 @@ class AeroModel:
         v = None if velocity is None else _array("velocity", velocity)
         cg = self._cg if x_cg is None else _array("x_cg", x_cg)
         return _broadcast(self._evaluate(a, m, q, p, v, cg, np))
+
+    def extrapolated(self, alpha_deg, mach) -> np.ndarray:
+        """True where (α [deg], Mach) leaves the fitted range (|α| above its largest α, Mach
+        outside its range, each to 1e-9): where the models are extrapolations, and a call
+        warns (:class:`ExtrapolationWarning`)."""
+        alpha_max, mach_min, mach_max, _ = self._validity
+        alpha, mach = np.abs(np.asarray(alpha_deg, float)), np.asarray(mach, float)
+        return _outside(alpha, 0.0, alpha_max) | _outside(mach, mach_min, mach_max)
 
     def rate_derivatives(self, mach, x_cg=None) -> dict[str, Any]:
         """``CL_qhat``, ``CM_qhat``, ``Cl_phat``: the damping derivatives at zero rate per
@@ -367,10 +372,15 @@ def _all_numbers(*values) -> bool:
     return _NUMBER_TYPES.issuperset(map(type, values))
 
 
+def _outside(value, low: float, high: float):
+    """`value` (a float, or elementwise an array) outside [low, high] by more than the
+    tolerance: the one test of the fitted range."""
+    return (value < low - _RANGE_TOLERANCE) | (value > high + _RANGE_TOLERANCE)
+
+
 def _beyond(value, low: float, high: float, xp) -> bool:
-    if xp is math:
-        return value < low - _RANGE_TOLERANCE or value > high + _RANGE_TOLERANCE
-    return bool(np.any((value < low - _RANGE_TOLERANCE) | (value > high + _RANGE_TOLERANCE)))
+    """Any of `value` :func:`_outside` [low, high]."""
+    return _outside(value, low, high) if xp is math else bool(np.any(_outside(value, low, high)))
 
 
 def _check_positive(value, name: str) -> None:

@@ -31,7 +31,7 @@ def _drawn_figures(run: Path, directory: Path, monkeypatch) -> dict[tuple[str, s
             saved.append(figure)
 
     monkeypatch.setattr(matplotlib.figure.Figure, "savefig", keep)
-    figures.write_figures(document, records, {}, directory, processes=1)
+    figures.write_figures(document, records, {}, directory)
     return {
         (f.axes[0].get_xlabel(), f.axes[0].get_ylabel()): f
         for f in saved

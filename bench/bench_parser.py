@@ -13,7 +13,7 @@ from pathlib import Path
 
 from bench.timing import best_of
 from tvcaero.example import example_cases, half_model_tables
-from tvcaero.fluent import read_blocks
+from tvcaero.readers.fluent_tables import read_blocks
 
 TARGET_BYTES = 50_000_000
 

@@ -5,6 +5,7 @@ import sys
 try:
     from tvcaero import __version__ as TVCAERO_VERSION, load_settings, read_manifest
     from tvcaero.configfile import read_config
+    from tvcaero.params import to_plain
     from tvcaero.units import UnitCache
     from tvcaero.steps import release_scheduler_timers
 except ModuleNotFoundError as missing:

@@ -32,13 +32,13 @@ rule products:
         mem_mb=2000,
         runtime=15,  # minutes
     params:
-        reference=SETTINGS.reduction_params()["reference"],
+        reference=to_plain(SETTINGS.reference),
         reference_text=SETTINGS.reference_text,
         half_domain=SETTINGS.half_domain,
         geometry=SETTINGS.geometry,
         geometry_text=SETTINGS.geometry_text,
         damping=SETTINGS.damping,
-        convergence=SETTINGS.convergence,
+        convergence=to_plain(SETTINGS.convergence),
         max_mach=SETTINGS.max_mach,
         grid=SETTINGS.tables,
         tvcaero_version=TVCAERO_VERSION,  # a new release reruns the steps

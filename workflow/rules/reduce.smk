@@ -14,8 +14,7 @@ rule reduce_cases:
         runtime=30,  # minutes
     params:
         cases=CASE_PARAMS,
-        reduction=SETTINGS.reduction_params(),
-        reports=SETTINGS.report_params(),
+        reduction=to_plain(SETTINGS.reduction),  # rebuilt by tvcaero.params.from_plain
         cache=CASE_CACHE,
         tvcaero_version=TVCAERO_VERSION,  # a new release reruns the steps
     script:

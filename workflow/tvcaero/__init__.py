@@ -1,7 +1,7 @@
 """tvcaero: aerodynamic models of actively controlled rockets from Ansys Fluent CFD.
 
 The pipeline (a Snakemake workflow at the repository root) reads Fluent force and moment
-reports (:mod:`tvcaero.fluent`), reduces each case to lift, drag and pitching moment and their
+reports (:mod:`tvcaero.readers`), reduces each case to lift, drag and pitching moment and their
 coefficients (:mod:`tvcaero.reduce`), fits the modified Prandtl–Glauert regressions of
 Negandhi et al. (:mod:`tvcaero.models`, :mod:`tvcaero.fitting`) and writes
 ``fits/coefficients.json`` (:mod:`tvcaero.export`), the regression table
@@ -33,9 +33,9 @@ from .errors import (
 
 if TYPE_CHECKING:
     from .config import load_settings
-    from .fluent import Block, parse_blocks, read_blocks
     from .manifest import Case, read_manifest
     from .model import AeroModel, EvaluationError, ExtrapolationWarning
+    from .readers.fluent_tables import Block, parse_blocks, read_blocks
 
 #: The public names defined in submodules, loaded on first use (``python -m tvcaero.publish``,
 #: the publish step, then imports neither NumPy nor importlib.metadata).
@@ -43,9 +43,9 @@ _LAZY = {
     "AeroModel": "model",
     "EvaluationError": "model",
     "ExtrapolationWarning": "model",
-    "Block": "fluent",
-    "parse_blocks": "fluent",
-    "read_blocks": "fluent",
+    "Block": "readers.fluent_tables",
+    "parse_blocks": "readers.fluent_tables",
+    "read_blocks": "readers.fluent_tables",
     "Case": "manifest",
     "read_manifest": "manifest",
     "load_settings": "config",

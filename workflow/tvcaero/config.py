@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import copy
 from collections.abc import Callable, Sequence
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -90,28 +90,85 @@ class Settings:
     geometry: dict[str, Any]
     geometry_text: dict[str, Any]
     damping: dict[str, bool]
-    report_definitions: dict[str, dict[str, Any]]
-    fluent_reference: dict[str, float] | None
-    convergence: dict[str, Any]
+    report_definitions: dict[str, ReportDefinition]
+    fluent_reference: FluentReference | None
+    convergence: ConvergencePolicy
     tables: dict[str, dict[str, float]]
     max_mach: float
 
-    def reduction_params(self) -> dict[str, Any]:
-        """The values the per-case reduction needs, as plain data for Snakemake ``params:``."""
-        return {
-            "half_domain": self.half_domain,
-            "frame": asdict(self.frame),
-            "reference": asdict(self.reference),
-        }
+    @property
+    def reduction(self) -> ReductionSettings:
+        """What reducing a case needs (the params of the reduction job)."""
+        return ReductionSettings(
+            half_domain=self.half_domain,
+            frame=self.frame,
+            reference=self.reference,
+            report_files_pattern=self.report_files_pattern,
+            report_definitions=self.report_definitions,
+            fluent_reference=self.fluent_reference,
+            convergence=self.convergence,
+        )
 
-    def report_params(self) -> dict[str, Any]:
-        """What reading report-file histories needs, as plain data for ``params:``."""
-        return {
-            "definitions": self.report_definitions,
-            "fluent_reference": self.fluent_reference,
-            "convergence": self.convergence,
-            "pattern": self.report_files_pattern,
-        }
+
+# --- the reduction's settings ----------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class ReportDefinition:
+    """What one report-file column measured (config ``report_definitions``), in SI.
+
+    A force is along the unit vector `direction`, or along the wind axis `wind_axis`
+    (``wind_drag`` or ``wind_lift``, resolved at each case's α); a moment is about the unit
+    vector `axis` through `center` [m]. `coefficient`: Fluent wrote it divided by its reference
+    values (:class:`FluentReference`).
+    """
+
+    kind: str  # "force" or "moment"
+    coefficient: bool
+    direction: tuple[float, float, float] | None = None
+    wind_axis: str | None = None
+    axis: tuple[float, float, float] | None = None
+    center: tuple[float, float, float] | None = None
+
+
+@dataclass(frozen=True)
+class FluentReference:
+    """Fluent's reference values (config ``fluent_reference_values``), which its coefficient
+    report definitions are divided by: area [m²], length [m], density [kg/m³], velocity [m/s]."""
+
+    area: float
+    length: float
+    density: float
+    velocity: float
+
+    @property
+    def force(self) -> float:
+        """½·ρ·V²·S [N], the force of coefficient 1 (Fluent's definition of its coefficients)."""
+        return 0.5 * self.density * self.velocity**2 * self.area
+
+
+@dataclass(frozen=True)
+class ConvergencePolicy:
+    """The window of report-file histories (last `window` samples) and the check on it: a drift
+    above `max_relative_drift` stops the run (`on_failure` ``stop``) or is flagged (``warn``)."""
+
+    window: int
+    max_relative_drift: float
+    on_failure: str
+
+
+@dataclass(frozen=True)
+class ReductionSettings:
+    """Everything reducing a case takes from ``config.yaml``: the frame, the reference values,
+    whether the exports are of a half model, and how report files are found and read."""
+
+    half_domain: bool
+    frame: Frame
+    reference: Reference
+    report_files_pattern: str
+    report_definitions: dict[str, ReportDefinition]
+    fluent_reference: FluentReference | None
+    convergence: ConvergencePolicy
 
 
 def validate_config(config: dict[str, Any], at: Where = str) -> None:
@@ -197,7 +254,7 @@ def load_settings(config: dict[str, Any], locator: Locator | None = None) -> Set
         damping=dict(config["damping"]),
         report_definitions=_report_definitions(config["report_definitions"], at),
         fluent_reference=_fluent_reference(config, at),
-        convergence=dict(config["convergence"]),
+        convergence=_convergence(config["convergence"]),
         tables=_tables(config["tables"], config["model"]["max_mach"], at),
         max_mach=float(config["model"]["max_mach"]),
     )
@@ -332,7 +389,7 @@ def _tables(
 
 def _report_definitions(
     definitions: dict[str, dict[str, Any]], at: Where
-) -> dict[str, dict[str, Any]]:
+) -> dict[str, ReportDefinition]:
     """Each definition with its vectors as unit vectors and its centre in m."""
     converted = {}
     for name, definition in sorted(definitions.items()):
@@ -351,23 +408,27 @@ def _report_definitions(
                 f"{where}: a {kind} definition needs {' and '.join(wanted)}"
                 + (f" and takes no {', '.join(extra)}" if extra else "")
             )
-        entry: dict[str, Any] = {
-            "kind": "force" if is_force else "moment",
-            "coefficient": kind.endswith("_coefficient"),
-        }
+        coefficient = kind.endswith("_coefficient")
         if is_force:
             direction = definition["direction"]
-            entry["direction"] = (
-                direction if isinstance(direction, str) else _unit(direction, f"{where}.direction")
+            converted[name] = (
+                ReportDefinition("force", coefficient, wind_axis=direction)
+                if isinstance(direction, str)
+                else ReportDefinition(
+                    "force", coefficient, direction=_unit(direction, f"{where}.direction")
+                )
             )
         else:
-            entry["axis"] = _unit(definition["axis"], f"{where}.axis")
-            entry["center"] = list(_point(definition["center"], f"{where}.center"))
-        converted[name] = entry
+            converted[name] = ReportDefinition(
+                "moment",
+                coefficient,
+                axis=_unit(definition["axis"], f"{where}.axis"),
+                center=_point(definition["center"], f"{where}.center"),
+            )
     return converted
 
 
-def _fluent_reference(config: dict[str, Any], at: Where) -> dict[str, float] | None:
+def _fluent_reference(config: dict[str, Any], at: Where) -> FluentReference | None:
     values = config.get("fluent_reference_values")
     coefficients = [
         n for n, d in config["report_definitions"].items() if d["kind"].endswith("_coefficient")
@@ -381,19 +442,42 @@ def _fluent_reference(config: dict[str, Any], at: Where) -> dict[str, float] | N
             )
         return None
     sizes = {"area": _size, "length": _size, "density": _positive, "velocity": _positive}
-    return {k: read(values[k], k, at(f"fluent_reference_values.{k}")) for k, read in sizes.items()}
+    return FluentReference(
+        **{k: read(values[k], k, at(f"fluent_reference_values.{k}")) for k, read in sizes.items()}
+    )
 
 
-def _unit(vector: list[float], where: str) -> list[float]:
-    """`vector` as a list of floats, checked to be a unit vector."""
-    array = np.asarray(vector, dtype=float)
-    length = float(np.linalg.norm(array))
-    if abs(length - 1) > _UNIT_TOLERANCE:
-        raise ConfigError(
+def _convergence(convergence: dict[str, Any]) -> ConvergencePolicy:
+    return ConvergencePolicy(
+        window=int(convergence["window"]),
+        max_relative_drift=float(convergence["max_relative_drift"]),
+        on_failure=str(convergence["on_failure"]),
+    )
+
+
+def _unit(vector: list[float], where: str) -> tuple[float, float, float]:
+    """`vector` as a tuple of floats, checked to be a unit vector."""
+    array = unit_vector(
+        vector,
+        _UNIT_TOLERANCE,
+        lambda length: ConfigError(
             f"{where}: {list(vector)} is not a unit vector (its length is {length:.6g}); "
             "give a unit vector"
-        )
-    return array.tolist()
+        ),
+    )
+    return tuple(array.tolist())  # type: ignore[return-value]
+
+
+def unit_vector(
+    vector: Sequence[float], tolerance: float, problem: Callable[[float], Exception]
+) -> np.ndarray:
+    """`vector` as a float array, checked to have length 1 within `tolerance` (else raises
+    ``problem(length)``). The one unit-vector check, for config vectors and export vectors."""
+    array = np.asarray(vector, dtype=float)
+    length = float(np.linalg.norm(array))
+    if abs(length - 1) > tolerance:
+        raise problem(length)
+    return array
 
 
 #: Geometry lengths and whether each may be zero.

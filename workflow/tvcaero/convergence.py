@@ -14,9 +14,20 @@ not, rather than against its own noise.
 
 from __future__ import annotations
 
+import logging
+from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
+
+from .errors import ConvergenceError
+
+if TYPE_CHECKING:
+    from .config import ConvergencePolicy
+    from .readers.record import History
+
+log = logging.getLogger(__name__)
 
 
 @dataclass(frozen=True)
@@ -85,3 +96,33 @@ def _scales(windows, means, reference_length) -> dict[str, float]:
 def unconverged(stats: dict[str, WindowStats], max_relative_drift: float) -> list[WindowStats]:
     """The quantities whose drift exceeds the limit."""
     return [s for s in stats.values() if s.drift > max_relative_drift]
+
+
+def converged(stats: dict[str, WindowStats], policy: ConvergencePolicy) -> bool:
+    """Whether every quantity's drift is within the policy's limit."""
+    return all(s.drift <= policy.max_relative_drift for s in stats.values())
+
+
+def check(
+    histories: Sequence[History], policy: ConvergencePolicy, reference_length: float
+) -> dict[str, WindowStats]:
+    """The window statistics of a case's histories, each checked against `policy`: a quantity
+    that is still moving stops the run (:class:`ConvergenceError` naming its file) or, with
+    ``on_failure: warn``, is logged as a warning and kept (its case flagged unconverged)."""
+    series = {h.name: (h.definition.kind, h.index, h.values) for h in histories}
+    stats = window_statistics(series, policy.window, reference_length)
+    paths = {h.name: h.path for h in histories}
+    for failed in unconverged(stats, policy.max_relative_drift):
+        message = (
+            f"{paths[failed.name]}: {failed.name!r} is not converged: its mean moved by "
+            f"{failed.drift:.3g} (relative) across the last {failed.samples} samples "
+            f"({failed.first:g}–{failed.last:g}), above convergence.max_relative_drift = "
+            f"{policy.max_relative_drift:g}"
+        )
+        if policy.on_failure == "stop":
+            raise ConvergenceError(
+                message + ". Run the case longer, or set convergence.on_failure: warn to keep it "
+                "flagged"
+            )
+        log.warning("%s (kept: convergence.on_failure is warn)", message)
+    return stats

@@ -22,8 +22,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .fluent_format import force_title, format_report_file, format_table, moment_title
 from .models import drag_coefficient, lift_coefficient, moment_coefficient
+from .readers.fluent_format import force_title, format_report_file, format_table, moment_title
 
 #: Paper Table 2, the fitted coefficients the example is rebuilt from.
 TABLE2 = {

@@ -1,4 +1,5 @@
-"""Reduce one case's Fluent tables to lift, drag and pitching moment, and their coefficients.
+"""Reduce one case's record (:class:`~tvcaero.readers.record.CaseLoads`, from any reader) to
+lift, drag and pitching moment, and their coefficients.
 
 Method (paper Section III.F, with the frame stated in ``config.yaml``):
 
@@ -20,16 +21,15 @@ Method (paper Section III.F, with the frame stated in ``config.yaml``):
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass
+from collections.abc import Sequence
+from dataclasses import asdict, dataclass, replace
 
 import numpy as np
 
-from .errors import FluentParseError, ReductionError
-from .fluent import Block
+from .config import Frame, Reference, unit_vector
+from .errors import ReductionError
+from .readers.record import CONSISTENCY_TOLERANCE, CaseLoads, Load
 
-#: Relative disagreement allowed between tables of one case. Fluent prints 8 significant
-#: digits and direction vectors with 6, so honest tables agree to about 1e-6.
-CONSISTENCY_TOLERANCE = 1e-5
 _AXIS_TOLERANCE = 1e-4
 #: At α ≠ 0, the smallest lift accepted, as a fraction of the force along the pitch axis.
 _NEGLIGIBLE_LIFT = 0.01
@@ -82,25 +82,25 @@ class CaseResult:
         return asdict(self)
 
 
-def wind_axes(frame_freestream, frame_lift, alpha_deg: float) -> tuple[np.ndarray, np.ndarray]:
+def wind_axes(frame: Frame, alpha_deg: float) -> tuple[np.ndarray, np.ndarray]:
     """Drag direction u (the flow direction) and lift direction l at α [deg] (step 3)."""
-    e_inf, e_lift = np.asarray(frame_freestream, float), np.asarray(frame_lift, float)
+    e_inf, e_lift = np.asarray(frame.freestream, float), np.asarray(frame.lift, float)
     alpha = math.radians(alpha_deg)
     u = math.cos(alpha) * e_inf + math.sin(alpha) * e_lift
     lift = -math.sin(alpha) * e_inf + math.cos(alpha) * e_lift
     return u, lift
 
 
-def in_plane_force(blocks: list[Block], frame_freestream, frame_lift) -> tuple[np.ndarray, list]:
+def in_plane_force(loads: Sequence[Load], frame: Frame) -> tuple[np.ndarray, list[Load]]:
     """The net force projected on the plane of the frame vectors [N] (step 1).
 
     Returns the force vector (export coordinates) and the force tables it came from.
     """
-    tables = [b for b in blocks if b.kind == "force"]
+    tables = [b for b in loads if b.kind == "force"]
     if not tables:
         raise ReductionError("no force table found (expected Fluent 'Forces' tables)")
     matrix, rhs, solution, basis = _solve_forces(tables)
-    plane = [np.asarray(frame_freestream, float), np.asarray(frame_lift, float)]
+    plane = [np.asarray(frame.freestream, float), np.asarray(frame.lift, float)]
     for name, e in zip(("drag at α = 0", "lift at α = 0"), plane, strict=True):
         if not _determined(basis, e):
             found = ", ".join(_describe(b) for b in tables)
@@ -114,7 +114,7 @@ def in_plane_force(blocks: list[Block], frame_freestream, frame_lift) -> tuple[n
     return force, tables
 
 
-def _solve_forces(tables: list[Block]) -> tuple[np.ndarray, ...]:
+def _solve_forces(tables: list[Load]) -> tuple[np.ndarray, ...]:
     """The force tables' constraints on the net force F (matrix and values), their least-squares
     F, and an orthonormal basis of the directions along which they determine F."""
     rows, values = [], []
@@ -135,7 +135,7 @@ def _determined(basis: np.ndarray, direction: np.ndarray) -> bool:
     return bool(np.linalg.norm(direction - basis.T @ (basis @ direction)) <= 1e-6)
 
 
-def _check_lift_axis(tables: list[Block], force: np.ndarray, frame: dict, alpha_deg: float) -> None:
+def _check_lift_axis(tables: list[Load], force: np.ndarray, frame: Frame, alpha_deg: float) -> None:
     """Refuse a lift direction the case's forces contradict (the tables' loads, in N).
 
     At α ≠ 0 a rocket's lift has the sign of α (its normal-force slope is positive at small α,
@@ -147,9 +147,9 @@ def _check_lift_axis(tables: list[Block], force: np.ndarray, frame: dict, alpha_
     """
     if alpha_deg == 0:
         return
-    _, lift_axis = wind_axes(frame["freestream"], frame["lift"], alpha_deg)
+    _, lift_axis = wind_axes(frame, alpha_deg)
     lift = float(force @ lift_axis)
-    pitch_axis = np.cross(frame["freestream"], frame["lift"])
+    pitch_axis = frame.pitch_axis
     *_, solution, basis = _solve_forces(tables)
     across = float(solution @ pitch_axis) if _determined(basis, pitch_axis) else 0.0
     if math.copysign(1.0, alpha_deg) * lift > _NEGLIGIBLE_LIFT * abs(across):
@@ -160,17 +160,17 @@ def _check_lift_axis(tables: list[Block], force: np.ndarray, frame: dict, alpha_
         f"({found}), while the force along the pitch axis {pitch_axis.tolist()} (normal to the "
         f"plane of exports.frame) is {across:.6g} N (as the tables give them). A rocket's lift "
         "has the sign of α, and positive α tilts the flow toward exports.frame.lift_at_zero_alpha "
-        f"{[float(c) for c in frame['lift']]}: that direction does not fit this export. It must "
+        f"{[float(c) for c in frame.lift]}: that direction does not fit this export. It must "
         "lie in the rocket's plane of symmetry (for a half model the cut plane, whose normal "
         "is the pitch axis, not the lift); check it, and the sign of α in the manifest"
     )
 
 
 def pitching_moment(
-    blocks: list[Block], force: np.ndarray, pitch_axis: np.ndarray, center: np.ndarray
-) -> tuple[float, list]:
+    loads: Sequence[Load], force: np.ndarray, pitch_axis: np.ndarray, center: np.ndarray
+) -> tuple[float, list[Load]]:
     """Moment about `pitch_axis` through `center` [N·m] (step 4), from every usable table."""
-    tables = [b for b in blocks if b.kind == "moment"]
+    tables = [b for b in loads if b.kind == "moment"]
     estimates, magnitudes, used = [], [], []
     for block in tables:
         if block.form == "vector":
@@ -199,20 +199,19 @@ def pitching_moment(
 
 
 def reduce_case(
-    blocks: list[Block], state: FlightState, *, half_domain: bool, frame: dict, reference: dict
+    loads: CaseLoads, state: FlightState, *, frame: Frame, reference: Reference
 ) -> CaseResult:
     """Loads of the full rocket and C_L, C_D, C_M for one case (steps 1–5)."""
-    freestream, lift_dir = frame["freestream"], frame["lift"]
-    pitch_axis = np.cross(freestream, lift_dir)
-    force, force_tables = in_plane_force(blocks, freestream, lift_dir)
+    tables = _at_alpha(loads.loads, frame, state.alpha_deg)
+    force, force_tables = in_plane_force(tables, frame)
     _check_lift_axis(force_tables, force, frame, state.alpha_deg)
     moment, moment_tables = pitching_moment(
-        blocks, force, pitch_axis, np.asarray(reference["moment_center"], float)
+        tables, force, frame.pitch_axis, np.asarray(reference.moment_center, float)
     )
-    factor = 2.0 if half_domain else 1.0
+    factor = 2.0 if loads.half_domain else 1.0
     force, moment = factor * force, factor * moment
-    u, lift_axis = wind_axes(freestream, lift_dir, state.alpha_deg)
-    q, area, length = state.dynamic_pressure, reference["area"], reference["length"]
+    u, lift_axis = wind_axes(frame, state.alpha_deg)
+    q, area, length = state.dynamic_pressure, reference.area, reference.length
     drag, lift = float(force @ u), float(force @ lift_axis)
     return CaseResult(
         lift=lift,
@@ -228,27 +227,34 @@ def reduce_case(
     )
 
 
-def _unit(vector, block: Block, what: str) -> np.ndarray:
-    v = np.asarray(vector, float)
-    norm = float(np.linalg.norm(v))
-    if abs(norm - 1) > _AXIS_TOLERANCE:
-        raise ReductionError(
-            f"{block.where}: the {what} {list(vector)} is not a unit vector (length {norm:.6g}). "
+def _at_alpha(loads: Sequence[Load], frame: Frame, alpha_deg: float) -> list[Load]:
+    """The loads with each wind-axis direction (``wind_drag``, ``wind_lift``) resolved at the
+    case's α (step 3)."""
+    drag_axis, lift_axis = wind_axes(frame, alpha_deg)
+    named = {"wind_drag": drag_axis, "wind_lift": lift_axis}
+    return [
+        replace(load, direction=tuple(named[load.direction].tolist()))
+        if isinstance(load.direction, str)
+        else load
+        for load in loads
+    ]
+
+
+def _unit(vector, load: Load, what: str) -> np.ndarray:
+    v = unit_vector(
+        vector,
+        _AXIS_TOLERANCE,
+        lambda norm: ReductionError(
+            f"{load.where}: the {what} {list(vector)} is not a unit vector (length {norm:.6g}). "
             "Fluent reports the table along the vector as typed, so the value is ambiguous; "
             "export it again with a unit vector"
-        )
-    return v / norm
+        ),
+    )
+    return v / float(np.linalg.norm(v))
 
 
-def _describe(block: Block) -> str:
-    return f"a {_what(block)} ({block.where})"
-
-
-def _what(block: Block) -> str:
-    if block.form == "vector":
-        return f"global {block.kind} table"
-    what = "direction" if block.kind == "force" else "axis"
-    return f"{block.kind} table with {what} {list(block.direction)}"
+def _describe(load: Load) -> str:
+    return f"a {load.what} ({load.where})"
 
 
 def _check_consistent(residual: np.ndarray, values: np.ndarray, tables: list, kind: str) -> None:
@@ -260,76 +266,3 @@ def _check_consistent(residual: np.ndarray, values: np.ndarray, tables: list, ki
             f"the {kind} tables disagree by {worst:.6g} (relative {worst / scale:.2g}): {listed}. "
             "They come from different solutions; export all tables of a case from one solution"
         )
-
-
-def latest_tables(blocks: list[Block]) -> list[Block]:
-    """The last table of each kind (force or moment, form, direction or axis, centre).
-
-    A transcript prints a table each time the user asked for it during the run; the last one
-    belongs to the final solution. Earlier ones would otherwise disagree with it. A report file
-    Fluent writes holds one solution, so two written reports in one file (each starts with a
-    ``"Force Report"`` title) whose tables of one kind differ are two solutions, such as two
-    cases' exports concatenated: refused (:class:`FluentParseError`), never resolved by order.
-    """
-    latest: dict[tuple, Block] = {}
-    for block in blocks:
-        key = (block.kind, block.form, block.direction, block.center)
-        earlier = latest.get(key)
-        if earlier is not None and earlier.path == block.path:
-            _check_one_solution(earlier, block)
-        latest[key] = block
-    return sorted(latest.values(), key=lambda b: (b.path, b.line))
-
-
-def _check_one_solution(earlier: Block, later: Block) -> None:
-    """Refuse two tables of one kind in one file from two written reports that differ."""
-    if earlier.report == later.report:
-        return  # one transcript (a history: the last is kept) or one report
-    difference = np.abs(np.subtract(later.total, earlier.total)).max()
-    if difference <= CONSISTENCY_TOLERANCE * np.abs([*earlier.total, *later.total]).max():
-        return  # the same solution written twice (e.g. Fluent's FX and FY files concatenated)
-    raise FluentParseError(
-        f"the {_what(later)} at line {later.line} differs from the one at line {earlier.line} "
-        f"(Net totals {list(later.total)} and {list(earlier.total)}, SI units), and the "
-        f'"Force Report" title at line {later.report} starts a second report Fluent wrote: the '
-        "file is two exports of two solutions concatenated, probably of two cases. Give each "
-        "case its own file, or keep only the last report if they are the history of one run",
-        later.path,
-    )
-
-
-def report_tables(
-    means: dict[str, float],
-    sources: dict[str, str],
-    definitions: dict[str, dict],
-    frame: dict,
-    alpha_deg: float,
-) -> list[Block]:
-    """Report-file window means [N, N·m] as scalar tables, so they reduce like Forces reports.
-
-    A wind-axis direction (``wind_drag``, ``wind_lift``) is resolved at the case's α.
-    """
-    drag_axis, lift_axis = wind_axes(frame["freestream"], frame["lift"], alpha_deg)
-    named = {"wind_drag": drag_axis, "wind_lift": lift_axis}
-    tables = []
-    for name, mean in sorted(means.items()):
-        definition = definitions[name]
-        if definition["kind"] == "force":
-            direction = definition["direction"]
-            vector = named[direction] if isinstance(direction, str) else np.asarray(direction)
-            center = None
-        else:
-            vector, center = np.asarray(definition["axis"]), tuple(definition["center"])
-        tables.append(
-            Block(
-                definition["kind"],
-                "scalar",
-                (mean,),
-                tuple(vector.tolist()),
-                center,
-                f"report definition {name!r}",
-                sources[name],
-                1,
-            )
-        )
-    return tables

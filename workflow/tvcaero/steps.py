@@ -12,20 +12,23 @@ import json
 import logging
 import sys
 import time
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from contextlib import contextmanager
-from fnmatch import fnmatchcase
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-from .errors import ConvergenceError, ReductionError, TvcaeroError
+from .errors import ReductionError, TvcaeroError
 from .files import dumps_json, sha256, write_atomic
+from .params import to_plain
+
+if TYPE_CHECKING:
+    from .config import ReductionSettings
 
 log = logging.getLogger("tvcaero")
 
 
 def reduce_cases_step(
-    cases: dict[str, dict], output: str, *, reduction: dict, reports: dict, cache: str
+    cases: dict[str, dict], output: str, *, settings: ReductionSettings, cache: str
 ) -> None:
     """Reduce every case and write the records, sorted by case, as one JSON list to `output`.
 
@@ -43,8 +46,9 @@ def reduce_cases_step(
 
     store = RecordCache(cache)
     records, problems, keys, reduced = [], [], [], 0
+    plain_settings = to_plain(settings)
     for case, entry in sorted(cases.items()):
-        key = _cache_key(entry, reduction, reports)
+        key = _cache_key(entry, plain_settings)
         keys.append(key)
         content = store.get(key)
         if content is None:
@@ -54,8 +58,7 @@ def reduce_cases_step(
                     case=case,
                     file=entry["file"],
                     state=entry["state"],
-                    reduction=reduction,
-                    reports=reports,
+                    settings=settings,
                 )
             except TvcaeroError as e:
                 problems.append(str(e))
@@ -63,8 +66,7 @@ def reduce_cases_step(
             content = _content_text(record)
             store.put(key, content)
             reduced += 1
-        names = dumps_json({"case": case, "file": entry["file"]}, compact=True)[:-2]  # no "}\n"
-        records.append(f"{names},{content[1:]}")
+        records.append(({"case": case, "file": entry["file"]}, content))
     store.keep_only(keys)  # entries of cases no longer as they were
     if problems:
         listed = "\n".join(f"  - {p}" for p in problems)
@@ -76,7 +78,20 @@ def reduce_cases_step(
         len(cases) - reduced,
         cache,
     )
-    write_atomic(output, "[" + ",".join(records) + "]\n")  # = dumps_json(list, compact=True)
+    write_atomic(output, join_records(records))
+
+
+def join_records(records: Iterable[tuple[dict[str, Any], str]]) -> str:
+    """The compact JSON list (:func:`~tvcaero.files.dumps_json`) of `records`, each given as
+    its leading fields and the compact JSON text of an object holding the rest, which is
+    spliced in as it is (never decoded): ``({"case": "c"}, '{"CL":0.4}')`` gives
+    ``{"case":"c","CL":0.4}``."""
+    joined = []
+    for fields, content in records:
+        names = dumps_json(fields, compact=True)[:-2]  # without its "}\n"
+        rest = content[1:]  # without its "{"
+        joined.append(names + ("," + rest if rest != "}" and fields else rest))
+    return "[" + ",".join(joined) + "]\n"
 
 
 def _content_text(record: dict) -> str:
@@ -86,67 +101,44 @@ def _content_text(record: dict) -> str:
     return dumps_json(content, compact=True).rstrip("\n")
 
 
-def _cache_key(entry: dict, reduction: dict, reports: dict) -> str:
+def _cache_key(entry: dict, settings: Any) -> str:
     """SHA-256 of everything a case's record is derived from: its exports' names (within the
-    case) and bytes, its state, the settings and the tvcaero version."""
+    case) and bytes, its state, the settings (their plain form, :func:`tvcaero.params.to_plain`)
+    and the tvcaero version."""
     import hashlib
 
     from . import __version__
 
     files = [(Path(p).name, sha256(p)) for p in sorted(entry["exports"])]
-    content = json.dumps([files, entry["state"], reduction, reports, __version__], sort_keys=True)
+    content = json.dumps([files, entry["state"], settings, __version__], sort_keys=True)
     return hashlib.sha256(content.encode()).hexdigest()
 
 
 def reduce_case_record(
-    exports: Sequence[str], *, case: str, file: str, state: dict, reduction: dict, reports: dict
+    exports: Sequence[str], *, case: str, file: str, state: dict, settings: ReductionSettings
 ) -> dict:
     """One case's loads, coefficients and convergence statistics from its exports (Forces
-    reports, transcripts, report files). A report file is a file whose name matches
-    ``reports["pattern"]``; one that does not match is an error, not read twice or skipped."""
-    from .fluent import decode, parse_blocks
-    from .reduce import FlightState, latest_tables, reduce_case
-    from .reportfile import is_report_file, parse_report_file
+    reports, transcripts, report files): its files read into the case record
+    (:func:`tvcaero.readers.read_case`), the record reduced (:func:`tvcaero.reduce.reduce_case`)."""
+    from .convergence import converged
+    from .readers import read_case
+    from .reduce import FlightState, reduce_case
 
-    blocks, report_files = [], []
-    for path in sorted(exports):
-        text = decode(Path(path).read_bytes(), path)
-        if fnmatchcase(Path(path).name, reports["pattern"]):
-            report_files.append(parse_report_file(text, path))
-        elif is_report_file(text):
-            raise ReductionError(
-                f"{path}: a Fluent report file whose name does not match "
-                f"exports.report_files.pattern {reports['pattern']!r}, so it is not read; rename "
-                "it to match if it belongs to the case, or move it out of the case's folder"
-            )
-        else:
-            blocks.extend(parse_blocks(text, path))
-    tables = latest_tables(blocks)
-    log.info(
-        "%s: %d tables (%d after keeping the last of each kind), %d report files",
-        case,
-        len(blocks),
-        len(tables),
-        len(report_files),
-    )
-    flight = FlightState(**state)
-    convergence = reports["convergence"]
-    stats = {}
-    if report_files:
-        histories = _report_histories(report_files, reports, case)
-        stats = _check_convergence(histories, convergence, reduction["reference"]["length"])
-        tables += _report_tables(stats, histories, reports["definitions"], reduction, flight)
+    loads = read_case(exports, settings, case)
     try:
-        result = reduce_case(tables, flight, **reduction)
+        result = reduce_case(
+            loads, FlightState(**state), frame=settings.frame, reference=settings.reference
+        )
     except ReductionError as e:
         raise ReductionError(f"{', '.join(sorted(exports))}: {e}") from e
+    stats = loads.statistics
     record = {
         "case": case,
         "file": file,
         "sha256": _combined_sha256(exports),
         **state,
         **result.as_dict(),
-        "converged": all(s.drift <= convergence["max_relative_drift"] for s in stats.values()),
+        "converged": converged(stats, settings.convergence),
         "convergence": {name: s.as_dict() for name, s in sorted(stats.items())},
     }
     record["tables_used"] = [_within_case(used, exports) for used in result.tables_used]
@@ -160,63 +152,6 @@ def _within_case(where: str, exports: Sequence[str]) -> str:
     path, separator, line = where.rpartition(", line ")
     names = {str(p): Path(p).name for p in exports}
     return f"{names.get(path, path)}{separator}{line}"
-
-
-def _report_histories(report_files, reports: dict, case: str) -> dict:
-    """name → (kind, index, SI values, source) of every report definition the config maps."""
-    definitions, reference = reports["definitions"], reports["fluent_reference"]
-    found = {}
-    for report in report_files:
-        unknown = sorted(report.definitions() - set(definitions))
-        if unknown:
-            log.info("%s: columns not in report_definitions, ignored: %s", report.path, unknown)
-        for name in sorted(set(definitions) & report.definitions()):
-            definition = definitions[name]
-            values = report.series(name)
-            if definition["coefficient"]:
-                scale = 0.5 * reference["density"] * reference["velocity"] ** 2 * reference["area"]
-                values = (
-                    values * scale * (reference["length"] if definition["kind"] == "moment" else 1)
-                )
-            found[name] = (definition["kind"], report.index, values, report.path)
-    missing = sorted(set(definitions) - set(found))
-    if missing:
-        raise ReductionError(
-            f"case {case}: report definitions {missing} are in config.yaml but in none of the "
-            f"case's report files ({', '.join(r.path for r in report_files)}); remove them from "
-            "report_definitions or export them"
-        )
-    return found
-
-
-def _check_convergence(histories: dict, convergence: dict, reference_length: float):
-    from .convergence import unconverged, window_statistics
-
-    series = {name: (kind, index, values) for name, (kind, index, values, _) in histories.items()}
-    stats = window_statistics(series, convergence["window"], reference_length)
-    for failed in unconverged(stats, convergence["max_relative_drift"]):
-        message = (
-            f"{histories[failed.name][3]}: {failed.name!r} is not converged: its mean moved by "
-            f"{failed.drift:.3g} (relative) across the last {failed.samples} samples "
-            f"({failed.first:g}–{failed.last:g}), above convergence.max_relative_drift = "
-            f"{convergence['max_relative_drift']:g}"
-        )
-        if convergence["on_failure"] == "stop":
-            raise ConvergenceError(
-                message + ". Run the case longer, or set convergence.on_failure: warn to keep it "
-                "flagged"
-            )
-        log.warning("%s (kept: convergence.on_failure is warn)", message)
-    return stats
-
-
-def _report_tables(stats: dict, histories: dict, definitions: dict, reduction: dict, flight):
-    """The report-file window means as tables for the reduction."""
-    from .reduce import report_tables
-
-    means = {name: s.mean for name, s in stats.items()}
-    sources = {name: histories[name][3] for name in stats}
-    return report_tables(means, sources, definitions, reduction["frame"], flight.alpha_deg)
 
 
 def _combined_sha256(exports: Sequence[str]) -> str:

@@ -13,15 +13,26 @@ never by position.
 from __future__ import annotations
 
 import functools
+import logging
 import math
 import re
+from collections.abc import Sequence
 from dataclasses import dataclass
+from fnmatch import fnmatchcase
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .errors import FluentParseError
-from .fluent import NUMBER, NUMBER_TEXT, decode
+from ..errors import FluentParseError, ReductionError
+from .fluent_tables import NUMBER, NUMBER_TEXT
+from .record import History, Readings
+from .text import decode
+
+if TYPE_CHECKING:
+    from ..config import FluentReference, ReductionSettings, ReportDefinition
+
+log = logging.getLogger(__name__)
 
 _QUOTED = re.compile(r'"([^"]*)"')
 _ZONE_COLUMN = re.compile(r"^(?P<name>.+)\((?P<zone>[^()]*)\)$")
@@ -38,6 +49,7 @@ class ReportFile:
     columns: tuple[str, ...]
     index: np.ndarray
     values: np.ndarray  # shape (len(index), len(columns))
+    column_line: int = 3  # the 1-based line that names the columns
 
     def series(self, name: str) -> np.ndarray | None:
         """The values of report definition `name`: its column, or the sum of its per-zone
@@ -106,7 +118,8 @@ def parse_report_file(text: str, path: str = "<text>") -> ReportFile:
         )
     index = table[:, 0]
     keep = _after_restarts(index)
-    return ReportFile(path, title, names[0], tuple(names[1:]), index[keep], table[keep, 1:])
+    columns = tuple(names[1:])
+    return ReportFile(path, title, names[0], columns, index[keep], table[keep, 1:], first_row)
 
 
 def _after_restarts(index: np.ndarray) -> np.ndarray:
@@ -180,3 +193,62 @@ def _quoted_all(line: str, path: str, number: int) -> list[str]:
     if _QUOTED.sub("", line).strip():
         raise FluentParseError(f"unexpected text outside quotes in {line.strip()!r}", path, number)
     return names
+
+
+# --- the reader of the case record (tvcaero.readers) --------------------------------------
+
+NAME = "Fluent report files"
+LOOKS_FOR = "no quoted title line followed by a quoted header line"
+recognises = is_report_file
+
+
+def claims(path: str, settings: ReductionSettings) -> bool:
+    """Whether the file at `path` is named as a report file (``exports.report_files.pattern``):
+    it is read as one, whatever it holds, and a report file not so named is refused."""
+    return fnmatchcase(Path(path).name, settings.report_files_pattern)
+
+
+def refuse_unclaimed(path: str, settings: ReductionSettings) -> ReductionError:
+    """The error for a report file whose name does not match the pattern."""
+    return ReductionError(
+        f"{path}: a Fluent report file whose name does not match "
+        f"exports.report_files.pattern {settings.report_files_pattern!r}, so it is not read; "
+        "rename it to match if it belongs to the case, or move it out of the case's folder"
+    )
+
+
+def read(files: Sequence[tuple[str, str]], settings: ReductionSettings, case: str) -> Readings:
+    """The histories [N, N·m] of every report definition the config names, from a case's report
+    files ((path, text) each); a named definition in none of them is an error."""
+    definitions = settings.report_definitions
+    found: dict[str, History] = {}
+    reports = [parse_report_file(text, path) for path, text in files]
+    log.info("%s: %d report files", case, len(reports))
+    for report in reports:
+        unknown = sorted(report.definitions() - set(definitions))
+        if unknown:
+            log.info("%s: columns not in report_definitions, ignored: %s", report.path, unknown)
+        for name in sorted(set(definitions) & report.definitions()):
+            values = _dimensional(report.series(name), definitions[name], settings.fluent_reference)
+            found[name] = History(
+                name, definitions[name], report.index, values, report.path, report.column_line
+            )
+    missing = sorted(set(definitions) - set(found)) if reports else []
+    if missing:
+        raise ReductionError(
+            f"case {case}: report definitions {missing} are in config.yaml but in none of the "
+            f"case's report files ({', '.join(r.path for r in reports)}); remove them from "
+            "report_definitions or export them"
+        )
+    return Readings(histories=tuple(found.values()))
+
+
+def _dimensional(
+    values: np.ndarray, definition: ReportDefinition, reference: FluentReference | None
+) -> np.ndarray:
+    """A column in N or N·m: a coefficient times Fluent's ½·ρ·V²·S (and its reference length
+    for a moment), the values Fluent divided it by (its Report > Reference Values)."""
+    if not definition.coefficient:
+        return values
+    assert reference is not None  # config: coefficients need fluent_reference_values
+    return values * reference.force * (reference.length if definition.kind == "moment" else 1)

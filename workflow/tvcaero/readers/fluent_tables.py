@@ -19,16 +19,23 @@ Fluent computes them with its own reference values, often its defaults (area 1 m
 
 from __future__ import annotations
 
+import logging
 import math
 import re
+from collections.abc import Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import Literal
+from typing import TYPE_CHECKING, Literal
 
-from .errors import FluentParseError
-from .units import fluent_label_units
+from ..errors import FluentParseError
+from ..units import fluent_label_units
+from .record import CONSISTENCY_TOLERANCE, Load, Readings, Vector
+from .text import decode
 
-Vector = tuple[float, float, float]
+if TYPE_CHECKING:
+    from ..config import ReductionSettings
+
+log = logging.getLogger(__name__)
 
 #: A number as Fluent prints one (%g): no NaN, no digit separators, ASCII digits only; the
 #: pattern (for larger patterns) and the whole-token match.
@@ -81,67 +88,15 @@ class Block:
     def where(self) -> str:
         return f"{self.path}, line {self.line}"
 
+    @property
+    def load(self) -> Load:
+        """The table's Net total as a load of the case record."""
+        return Load(self.kind, self.total, self.direction, self.center, self.path, self.line)
+
 
 def read_blocks(path: str | Path) -> list[Block]:
     """Every force and moment table in the file at `path`, in file order."""
     return parse_blocks(decode(Path(path).read_bytes(), str(path)), str(path))
-
-
-def decode(data: bytes, path: str = "<bytes>") -> str:
-    """Text of an export: UTF-16 if it has that byte-order mark (a PowerShell redirect), else
-    UTF-8 with or without a BOM, else Latin-1 (Windows zone names; every byte decodes).
-
-    Refuses, naming `path`, what cannot be a Fluent export: an empty or blank file, UTF-16
-    without a byte-order mark, and binary data (a NUL byte; Fluent's text never has one).
-    UTF-16 without a BOM is refused, not guessed: Fluent writes 8-bit text (every sample in
-    shared/fluent-samples is ASCII), so such a file was re-saved by another tool, and its
-    encoding is only a guess from where its NUL bytes fall.
-    """
-    if not data:
-        raise FluentParseError(f"the file is empty (0 bytes); {_WRITE_AGAIN}", path)
-    if data.startswith((b"\xff\xfe", b"\xfe\xff")):
-        try:
-            text = data.decode("utf-16")
-        except UnicodeDecodeError as e:
-            raise FluentParseError(
-                f"starts with a UTF-16 byte-order mark but byte {e.start} is not UTF-16 "
-                f"({e.reason}): the file is binary or cut; {_WRITE_AGAIN}",
-                path,
-            ) from e
-    elif b"\0" in data:
-        raise FluentParseError(_nul_message(data), path)
-    else:
-        try:
-            text = data.decode("utf-8-sig")
-        except UnicodeDecodeError:
-            text = data.decode("latin-1")
-    if not text.strip(" \t\r\n\f\v\ufeff"):
-        raise FluentParseError(
-            f"the file holds only whitespace ({len(data)} bytes), no text; {_WRITE_AGAIN}", path
-        )
-    return text
-
-
-_WRITE_AGAIN = (
-    "write the export again from Fluent (Reports > Forces > Write, or the report file of the "
-    "report definition), or correct its line in the manifest"
-)
-
-
-def _nul_message(data: bytes) -> str:
-    """What a file with NUL bytes is: UTF-16 text without its byte-order mark (ASCII text in
-    UTF-16 has a NUL in every second byte, and none in the others), or binary data."""
-    for order, high, low in (("LE", data[1::2], data[0::2]), ("BE", data[0::2], data[1::2])):
-        if 0 not in low and high.count(0) * 2 >= len(high):
-            return (
-                f"this is UTF-16{order} text without a byte-order mark (a NUL in every second "
-                "byte), not the 8-bit text Fluent writes; re-save it as UTF-8, e.g. "
-                f"`iconv -f UTF-16{order} -t UTF-8 old > new`, and list the new file"
-            )
-    return (
-        f"the file is binary, not text: byte {data.index(0)} is NUL (a case or data file, an "
-        f"archive, or a corrupted copy?); {_WRITE_AGAIN}"
-    )
 
 
 def parse_blocks(text: str, path: str = "<text>") -> list[Block]:
@@ -292,3 +247,63 @@ def _parse_number(token: str, fail) -> float:
             f"{token!r} is not a finite number; the solution diverged or the export is broken"
         )
     return value
+
+
+def latest_tables(blocks: list[Block]) -> list[Block]:
+    """The last table of each kind (force or moment, form, direction or axis, centre).
+
+    A transcript prints a table each time the user asked for it during the run; the last one
+    belongs to the final solution. Earlier ones would otherwise disagree with it. A report file
+    Fluent writes holds one solution, so two written reports in one file (each starts with a
+    ``"Force Report"`` title) whose tables of one kind differ are two solutions, such as two
+    cases' exports concatenated: refused (:class:`FluentParseError`), never resolved by order.
+    """
+    latest: dict[tuple, Block] = {}
+    for block in blocks:
+        key = (block.kind, block.form, block.direction, block.center)
+        earlier = latest.get(key)
+        if earlier is not None and earlier.path == block.path:
+            _check_one_solution(earlier, block)
+        latest[key] = block
+    return sorted(latest.values(), key=lambda b: (b.path, b.line))
+
+
+def _check_one_solution(earlier: Block, later: Block) -> None:
+    """Refuse two tables of one kind in one file from two written reports that differ."""
+    if earlier.report == later.report:
+        return  # one transcript (a history: the last is kept) or one report
+    difference = max(abs(b - a) for a, b in zip(earlier.total, later.total, strict=True))
+    if difference <= CONSISTENCY_TOLERANCE * max(map(abs, (*earlier.total, *later.total))):
+        return  # the same solution written twice (e.g. Fluent's FX and FY files concatenated)
+    raise FluentParseError(
+        f"the {later.load.what} at line {later.line} differs from the one at line "
+        f"{earlier.line} (Net totals {list(later.total)} and {list(earlier.total)}, SI units), "
+        f'and the "Force Report" title at line {later.report} starts a second report Fluent '
+        "wrote: the file is two exports of two solutions concatenated, probably of two cases. "
+        "Give each case its own file, or keep only the last report if they are the history of "
+        "one run",
+        later.path,
+    )
+
+
+# --- the reader of the case record (tvcaero.readers) --------------------------------------
+
+NAME = "Fluent force tables"
+LOOKS_FOR = "no force table or moment table title ('Forces', 'Moments - Moment Center …')"
+_TITLE_LINE = re.compile(r"^(?:Forces|Moments)[^\r\n]*", re.MULTILINE)
+
+
+def recognises(text: str) -> bool:
+    """Whether a line of `text` is a force or moment table's title."""
+    lines = _TITLE_LINE.finditer(text.removeprefix("\ufeff"))
+    return any(_match_title(line.group().rstrip()) for line in lines)
+
+
+def read(files: Sequence[tuple[str, str]], settings: ReductionSettings, case: str) -> Readings:
+    """The loads of a case's table files ((path, text) each): the last table of each kind."""
+    blocks = [block for path, text in files for block in parse_blocks(text, path)]
+    tables = latest_tables(blocks)
+    log.info(
+        "%s: %d tables (%d after keeping the last of each kind)", case, len(blocks), len(tables)
+    )
+    return Readings(loads=tuple(block.load for block in tables))

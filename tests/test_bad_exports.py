@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import contextlib
 import copy
+import dataclasses
 import math
 import re
 from pathlib import Path
@@ -23,9 +24,8 @@ from hypothesis import strategies as st
 from tvcaero.config import load_settings
 from tvcaero.errors import FitError, FluentParseError, ReductionError, TvcaeroError
 from tvcaero.fitting import fit_coefficient
-from tvcaero.fluent import parse_blocks, read_blocks
-from tvcaero.reduce import latest_tables
-from tvcaero.reportfile import parse_report_file
+from tvcaero.readers.fluent_reports import parse_report_file
+from tvcaero.readers.fluent_tables import latest_tables, parse_blocks, read_blocks
 from tvcaero.steps import reduce_case_record
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -63,8 +63,7 @@ def _reduce(path: Path, alpha_deg: float = 2.5, mach: float = 0.5, cfg=None, rep
         case=path.name,
         file=path.name,
         state=_state(alpha_deg, mach),
-        reduction=cfg.reduction_params(),
-        reports=reports or cfg.report_params(),
+        settings=reports or cfg.reduction,
     )
 
 
@@ -120,7 +119,7 @@ def test_utf16_without_bom_says_resave_as_utf8(tmp_path, order):
 def test_utf16_with_bom_still_reads_as_the_original():
     """With its BOM (a PowerShell redirect) UTF-16 is decoded: the same tables as the file."""
     data = b"\xff\xfe" + FX.read_text(encoding="ascii").encode("utf-16-le")
-    from tvcaero.fluent import decode
+    from tvcaero.readers.fluent_tables import decode
 
     assert parse_blocks(decode(data, "fx"), str(FX)) == read_blocks(FX)
 
@@ -138,7 +137,7 @@ def test_utf16_with_bom_cut_mid_character_names_the_byte(tmp_path):
 def _lift_reports():
     config = copy.deepcopy(CONFIG)
     config["report_definitions"] = {"lift": {"kind": "force", "direction": "wind_lift"}}
-    return load_settings(config).report_params()
+    return load_settings(config).reduction
 
 
 @pytest.mark.parametrize(
@@ -239,15 +238,14 @@ def test_lift_out_of_the_plane_of_a_2d_case_is_negligible():
     """The genuine 2D airfoil transcript (lift along y, z = 0) read with lift along z: at α = 2°
     the lift, sin 2°·193.77 N, is under 1 % of the 4019 N force along the pitch axis."""
     cfg = _settings(lift_at_zero_alpha=[0, 0, 1])
-    params = cfg.reduction_params() | {"half_domain": False}
+    settings = dataclasses.replace(cfg.reduction, half_domain=False)
     with pytest.raises(ReductionError, match=r"is 6\.7\d+ N \(negligible\)") as caught:
         reduce_case_record(
             [str(AIRFOIL)],
             case="airfoil",
             file="airfoil",
             state=_state(2.0, 0.2),
-            reduction=params,
-            reports=cfg.report_params(),
+            settings=settings,
         )
     assert str(AIRFOIL) in str(caught.value)
     assert math.sin(math.radians(2)) * 193.77163 == pytest.approx(6.76, abs=0.01)

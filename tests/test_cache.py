@@ -46,8 +46,7 @@ def _step_inputs(tmp_path: Path) -> dict:
         cases[name] = {"file": name, "exports": [str(tmp_path / name)], "state": state}
     return {
         "cases": cases,
-        "reduction": settings.reduction_params(),
-        "reports": settings.report_params(),
+        "settings": settings.reduction,
     }
 
 
@@ -55,8 +54,7 @@ def _reduce(inputs: dict, output: Path, cache: Path) -> str:
     reduce_cases_step(
         inputs["cases"],
         str(output),
-        reduction=inputs["reduction"],
-        reports=inputs["reports"],
+        settings=inputs["settings"],
         cache=str(cache),
     )
     return output.read_text()

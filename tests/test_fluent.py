@@ -1,5 +1,5 @@
-"""Tests of the Fluent force/moment table reader (`tvcaero.fluent`) and its writer
-(`tvcaero.fluent_format`), against the genuine samples in tests/data/fluent-samples/.
+"""Tests of the Fluent force/moment table reader (`tvcaero.readers.fluent_tables`) and its writer
+(`tvcaero.readers.fluent_format`), against the genuine samples in tests/data/fluent-samples/.
 
 Every expected number below was typed in from the sample text itself, not taken from the
 parser. Broken inputs are made by editing genuine sample text in memory.
@@ -19,8 +19,8 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from tvcaero.errors import FluentParseError
-from tvcaero.fluent import Block, parse_blocks, read_blocks
-from tvcaero.fluent_format import force_title, format_table, moment_title
+from tvcaero.readers.fluent_format import force_title, format_table, moment_title
+from tvcaero.readers.fluent_tables import Block, parse_blocks, read_blocks
 
 DATA = Path(__file__).parent / "data" / "fluent-samples"
 

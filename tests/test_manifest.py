@@ -326,8 +326,7 @@ def _reduce_folder(folder, settings):
             "gamma": 1.4,
             "gas_constant": 287.05,
         },
-        reduction=settings.reduction_params(),
-        reports=settings.report_params(),
+        settings=settings.reduction,
     )
 
 

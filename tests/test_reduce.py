@@ -1,8 +1,9 @@
 """Reduction of Fluent tables to lift, drag, pitching moment and their coefficients.
 
 Every expected value is computed by hand here (the arithmetic is in the comments), never copied
-from what the code prints. Inputs are written with :func:`tvcaero.fluent_format.format_table`,
-whose layout the parser tests pin to the genuine Fluent samples byte for byte.
+from what the code prints. Inputs are written with
+:func:`tvcaero.readers.fluent_format.format_table`, whose layout the parser tests pin to the
+genuine Fluent samples byte for byte.
 """
 
 from __future__ import annotations
@@ -16,12 +17,14 @@ import yaml
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
-from tvcaero.config import Frame, load_settings
+from tvcaero.config import Frame, Reference, load_settings
 from tvcaero.errors import ReductionError
 from tvcaero.example import example_cases, write_example
-from tvcaero.fluent import parse_blocks, read_blocks
-from tvcaero.fluent_format import force_title, format_table, moment_title
 from tvcaero.manifest import read_manifest
+from tvcaero.params import from_plain
+from tvcaero.readers.fluent_format import force_title, format_table, moment_title
+from tvcaero.readers.fluent_tables import parse_blocks, read_blocks
+from tvcaero.readers.record import CaseLoads, Load
 from tvcaero.reduce import FlightState, in_plane_force, reduce_case, wind_axes
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -30,9 +33,9 @@ AIRFOIL = SAMPLES / "transcript-excerpt-fluent2022R2-adipatel28-airfoil-forces.t
 
 X, Y, Z = np.eye(3)
 #: The example's export frame: flow along +x at α = 0, lift along +z; pitch axis x × z = −y.
-FRAME_XZ = {"freestream": (1.0, 0.0, 0.0), "lift": (0.0, 0.0, 1.0)}
+FRAME_XZ = Frame((1.0, 0.0, 0.0), (0.0, 0.0, 1.0))
 #: The airfoil transcript's frame: flow along +x, lift along +y; pitch axis x × y = +z.
-FRAME_XY = {"freestream": (1.0, 0.0, 0.0), "lift": (0.0, 1.0, 0.0)}
+FRAME_XY = Frame((1.0, 0.0, 0.0), (0.0, 1.0, 0.0))
 UNIT_REFERENCE = {"area": 1.0, "length": 1.0, "moment_center": (0.0, 0.0, 0.0)}
 LBF = 4.4482216152605  # N
 FT = 0.3048  # m
@@ -73,8 +76,13 @@ def moment_about(center, axis, value: float, unit: str = "n-m") -> str:
     return _table(moment_title(center, axis), unit, value)
 
 
-def blocks(*tables: str):
-    return parse_blocks("\n".join(tables))
+def blocks(*tables: str) -> list[Load]:
+    """The loads of the tables' text, as the Fluent table reader gives them."""
+    return loads_of(parse_blocks("\n".join(tables)))
+
+
+def loads_of(tables) -> list[Load]:
+    return [table.load for table in tables]
 
 
 def state(alpha_deg: float = 0.0, mach: float = 0.5) -> FlightState:
@@ -82,12 +90,12 @@ def state(alpha_deg: float = 0.0, mach: float = 0.5) -> FlightState:
 
 
 def reduce(tables, alpha_deg=0.0, *, half_domain=False, frame=FRAME_XZ, reference=None, mach=0.5):
+    """Reduce the loads `tables`; `reference` is plain (a dict of Reference's fields)."""
     return reduce_case(
-        tables,
+        CaseLoads(tuple(tables), half_domain),
         state(alpha_deg, mach),
-        half_domain=half_domain,
         frame=frame,
-        reference=UNIT_REFERENCE if reference is None else reference,
+        reference=from_plain(Reference, UNIT_REFERENCE if reference is None else reference),
     )
 
 
@@ -100,25 +108,25 @@ def printed(vector) -> np.ndarray:
 
 
 @pytest.mark.parametrize(
-    "frame", [FRAME_XZ, FRAME_XY, {"freestream": (0, 0, -1), "lift": (1, 0, 0)}]
+    "frame", [FRAME_XZ, FRAME_XY, Frame((0, 0, -1), (1, 0, 0))]
 )
 def test_wind_axes_at_zero_alpha_are_the_frame(frame):
     """At α = 0 drag is along freestream_at_zero_alpha and lift along lift_at_zero_alpha."""
-    u, lift = wind_axes(frame["freestream"], frame["lift"], 0.0)
-    np.testing.assert_allclose(u, frame["freestream"], atol=1e-15)
-    np.testing.assert_allclose(lift, frame["lift"], atol=1e-15)
+    u, lift = wind_axes(frame, 0.0)
+    np.testing.assert_allclose(u, frame.freestream, atol=1e-15)
+    np.testing.assert_allclose(lift, frame.lift, atol=1e-15)
 
 
 def test_wind_axes_at_ninety_degrees():
     """At α = 90° the flow points along e_L and the lift along −e_∞ (u = e_L, l = −e_∞)."""
-    u, lift = wind_axes(FRAME_XZ["freestream"], FRAME_XZ["lift"], 90.0)
+    u, lift = wind_axes(FRAME_XZ, 90.0)
     np.testing.assert_allclose(u, [0, 0, 1], atol=1e-15)
     np.testing.assert_allclose(lift, [-1, 0, 0], atol=1e-15)
 
 
 def test_wind_axes_at_thirty_degrees():
     """Positive α tilts the flow toward the lift direction: u = (cos 30°, 0, sin 30°)."""
-    u, lift = wind_axes(FRAME_XZ["freestream"], FRAME_XZ["lift"], 30.0)
+    u, lift = wind_axes(FRAME_XZ, 30.0)
     # cos 30° = √3/2 = 0.8660254..., sin 30° = 0.5
     np.testing.assert_allclose(u, [math.sqrt(3) / 2, 0, 0.5], atol=1e-15)
     np.testing.assert_allclose(lift, [-0.5, 0, math.sqrt(3) / 2], atol=1e-15)
@@ -139,12 +147,12 @@ def test_airfoil_transcript_in_plane_force_lift_and_drag():
     Net Total (-193.77163, 4019.3729, 0) N; Fluent's table along (-0.0697564, 0.997564, 0),
     which is l = (−sin 4°, cos 4°, 0) typed to 6 digits, gives 4023.0988 N.
     """
-    tables = read_blocks(AIRFOIL)
+    tables = loads_of(read_blocks(AIRFOIL))
     assert [(b.kind, b.form) for b in tables] == [("force", "vector"), ("force", "scalar")] * 2
-    force, used = in_plane_force(tables, FRAME_XY["freestream"], FRAME_XY["lift"])
+    force, used = in_plane_force(tables, FRAME_XY)
     assert len(used) == 4
     np.testing.assert_allclose(force, [-193.77163, 4019.3729, 0], rtol=1e-7, atol=1e-9)
-    u, lift_axis = wind_axes(FRAME_XY["freestream"], FRAME_XY["lift"], 4.0)
+    u, lift_axis = wind_axes(FRAME_XY, 4.0)
     # sin 4° = 0.06975647374, cos 4° = 0.99756405026
     # L = 193.77163·0.06975647374 + 4019.3729·0.99756405026 = 13.516826 + 4009.581910
     #   = 4023.098735, Fluent's 4023.0988 to 1.6e-8
@@ -160,7 +168,7 @@ def test_airfoil_transcript_reduce_case():
     """reduce_case on the transcript (plus a moment table about the pitch axis +z) gives
     L = 4023.0988 N, D ≈ 87.077385 N and C_L = L/(q S)."""
     moment = moment_about([0.25, 0, 0], [0, 0, 1], 12.5)
-    tables = read_blocks(AIRFOIL) + parse_blocks(moment)
+    tables = loads_of(read_blocks(AIRFOIL) + parse_blocks(moment))
     reference = {"area": 0.5, "length": 1.0, "moment_center": (0.25, 0.0, 0.0)}
     result = reduce(tables, 4.0, frame=FRAME_XY, reference=reference)
     assert result.lift == pytest.approx(4023.0988, rel=1e-6)
@@ -177,7 +185,7 @@ def test_airfoil_transcript_reduce_case():
 def test_two_direction_tables_give_the_in_plane_force():
     """Tables along x and z alone determine the in-plane force (150, 0, 2500) N."""
     tables = blocks(force_along([1, 0, 0], 150.0), force_along([0, 0, 1], 2500.0))
-    force, used = in_plane_force(tables, FRAME_XZ["freestream"], FRAME_XZ["lift"])
+    force, used = in_plane_force(tables, FRAME_XZ)
     np.testing.assert_allclose(force, [150.0, 0.0, 2500.0], rtol=1e-12, atol=1e-9)
     assert len(used) == 2
     result = reduce(tables + blocks(moment_about([0, 0, 0], [0, -1, 0], 0.0)))
@@ -192,7 +200,7 @@ def test_redundant_consistent_direction_table_is_accepted():
         force_along([0, 0, 1], 2500.0),
         force_along([0.6, 0, 0.8], 2090.0),
     )
-    force, used = in_plane_force(tables, FRAME_XZ["freestream"], FRAME_XZ["lift"])
+    force, used = in_plane_force(tables, FRAME_XZ)
     np.testing.assert_allclose(force, [150.0, 0.0, 2500.0], rtol=1e-12, atol=1e-9)
     assert len(used) == 3
 
@@ -205,7 +213,7 @@ def test_inconsistent_direction_table_raises():
         force_along([0.6, 0, 0.8], 2090.0 * 1.005),
     )
     with pytest.raises(ReductionError, match="force tables disagree"):
-        in_plane_force(tables, FRAME_XZ["freestream"], FRAME_XZ["lift"])
+        in_plane_force(tables, FRAME_XZ)
 
 
 def test_one_direction_table_cannot_give_lift_and_drag():
@@ -222,14 +230,14 @@ def test_direction_tables_out_of_the_plane_do_not_count():
     """Tables along x and y (the symmetry-plane normal) still leave the lift undetermined."""
     tables = blocks(force_along([1, 0, 0], 150.0), force_along([0, 1, 0], -900.0))
     with pytest.raises(ReductionError, match=r"lift at α = 0 direction \[0.0, 0.0, 1.0\]"):
-        in_plane_force(tables, FRAME_XZ["freestream"], FRAME_XZ["lift"])
+        in_plane_force(tables, FRAME_XZ)
 
 
 def test_non_unit_direction_vector_raises():
     """A table along (1, 0, 1) (length √2 = 1.41421) is ambiguous and refused."""
     tables = blocks(force_along([1, 0, 0], 150.0), force_along([1, 0, 1], 2650.0))
     with pytest.raises(ReductionError, match=r"not a unit vector \(length 1.41421\)"):
-        in_plane_force(tables, FRAME_XZ["freestream"], FRAME_XZ["lift"])
+        in_plane_force(tables, FRAME_XZ)
 
 
 def test_no_force_table_raises():
@@ -393,7 +401,7 @@ def test_moment_center_and_value_in_the_table_unit():
     """
     table = moment_about([1, 0, 0], [0, 1, 0], 10.0, unit="lbf-ft")
     assert "Moments (lbf-ft)" in table.splitlines()[1]
-    moment = parse_blocks(table)
+    moment = loads_of(parse_blocks(table))
     assert moment[0].center == pytest.approx((FT, 0.0, 0.0), rel=1e-12)
     assert moment[0].total == pytest.approx((10 * LBF * FT,), rel=1e-12)
     result = reduce(blocks(force_vector([0.0, 0.0, 200.0])) + moment)
@@ -470,7 +478,13 @@ def test_example_exports_reduce_to_the_coefficients_put_in(example_settings):
         flight = FlightState(
             case.alpha_deg, case.mach, fs.pressure, fs.temperature, fs.gamma, fs.gas_constant
         )
-        result = reduce_case(read_blocks(case.path), flight, **example_settings.reduction_params())
+        settings = example_settings.reduction
+        result = reduce_case(
+            CaseLoads(tuple(loads_of(read_blocks(case.path))), settings.half_domain),
+            flight,
+            frame=settings.frame,
+            reference=settings.reference,
+        )
         want = expected[case.file]
         assert (case.alpha_deg, case.mach) == (want.alpha_deg, want.mach)
         for name in ("CL", "CD", "CM"):
@@ -531,7 +545,8 @@ def _check_rotated_problem(alpha, lift, drag, side, moment, angles, with_vector)
     rotation = _rotation(*angles)
     e_inf, e_lift = rotation @ X, rotation @ Z
     axis = np.cross(e_inf, e_lift)
-    u, l_dir = wind_axes(e_inf, e_lift, alpha)
+    frame = Frame(tuple(e_inf), tuple(e_lift))
+    u, l_dir = wind_axes(frame, alpha)
     force = drag * u + lift * l_dir + side * np.cross(e_lift, e_inf)
     n_u, n_l, n_a = printed(u), printed(l_dir), printed(axis)
     tables = [
@@ -541,7 +556,6 @@ def _check_rotated_problem(alpha, lift, drag, side, moment, angles, with_vector)
     ]
     if with_vector:
         tables.append(force_vector(force))
-    frame = {"freestream": tuple(e_inf), "lift": tuple(e_lift)}
     result = reduce(blocks(*tables), alpha, frame=frame)
     # 6-digit direction vectors put up to ~1e-6·|F| into each projection
     assert result.lift == pytest.approx(lift, abs=2e-5 * scale)

@@ -1,7 +1,7 @@
 """Cases reduced from report files and transcripts (`tvcaero.steps.reduce_case_record`), and the
 config of report definitions (`tvcaero.config`).
 
-Inputs are written to tmp_path with `tvcaero.fluent_format.format_report_file`, edited from
+Inputs are written to tmp_path with `tvcaero.readers.fluent_format.format_report_file`, edited from
 the genuine 2022 R2 transcript, or taken from the bundled example's two forms. Expected values
 are computed by hand from the numbers written (and from FORMATS.md's reference values).
 """
@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import copy
 import csv
+import dataclasses
 import logging
 import math
 import re
@@ -20,9 +21,18 @@ import pytest
 import yaml
 
 from conftest import ROOT
-from tvcaero.config import load_settings
+from tvcaero.config import (
+    ConvergencePolicy,
+    FluentReference,
+    Frame,
+    ReductionSettings,
+    Reference,
+    ReportDefinition,
+    load_settings,
+)
 from tvcaero.errors import ConfigError, ConvergenceError, ReductionError
-from tvcaero.fluent_format import format_report_file
+from tvcaero.params import from_plain
+from tvcaero.readers.fluent_format import format_report_file
 from tvcaero.steps import reduce_case_record
 
 DATA = Path(__file__).parent / "data" / "fluent-samples"
@@ -71,14 +81,16 @@ def _merged(base: dict, override: dict) -> dict:
     return merged
 
 
-def _reports(definitions: dict, fluent_reference: dict | None = None, **convergence) -> dict:
-    """The report params of the shipped config with these definitions (checked and in SI)."""
+def _reports(
+    definitions: dict, fluent_reference: dict | None = None, **convergence
+) -> ReductionSettings:
+    """The reduction settings of the shipped config with these definitions (checked, in SI)."""
     config = copy.deepcopy(SHIPPED)
     config["report_definitions"] = definitions
     if fluent_reference is not None:
         config["fluent_reference_values"] = fluent_reference
     config["convergence"].update(convergence)
-    return load_settings(config).report_params()
+    return load_settings(config).reduction
 
 
 def _write(path: Path, columns, rows, index=None, index_name="Iteration") -> str:
@@ -87,14 +99,18 @@ def _write(path: Path, columns, rows, index=None, index_name="Iteration") -> str
     return str(path)
 
 
-def _reduce(exports, reports, *, tmp_path, state=STATE, reduction=REDUCTION, case="c") -> dict:
+def _reduce(exports, settings, *, tmp_path, state=STATE, reduction=REDUCTION, case="c") -> dict:
+    """The record of a case; `reduction` (plain half_domain, frame and reference, as
+    :data:`REDUCTION`) replaces those of `settings` unless it is None."""
+    if reduction is not None:
+        settings = dataclasses.replace(
+            settings,
+            half_domain=reduction["half_domain"],
+            frame=from_plain(Frame, reduction["frame"]),
+            reference=from_plain(Reference, reduction["reference"]),
+        )
     return reduce_case_record(
-        [str(p) for p in exports],
-        case=case,
-        file=case,
-        state=state,
-        reduction=reduction,
-        reports=reports,
+        [str(p) for p in exports], case=case, file=case, state=state, settings=settings
     )
 
 
@@ -145,20 +161,20 @@ def test_both_forms_of_the_bundled_example_give_the_same_coefficients(tmp_path):
         }
         from_tables = _reduce(
             [ROOT / "cfd_exports" / row["file"]],
-            tables.report_params(),
+            tables.reduction,
             tmp_path=tmp_path,
             state=state,
-            reduction=tables.reduction_params(),
+            reduction=None,
             case="frp",
         )
         files = sorted((ROOT / "cfd_exports/report_files" / folder).iterdir())
         assert [p.name for p in files] == ["drag-rfile.out", "lift-rfile.out", "moment-rfile.out"]
         from_histories = _reduce(
             files,
-            histories.report_params(),
+            histories.reduction,
             tmp_path=tmp_path,
             state=state,
-            reduction=histories.reduction_params(),
+            reduction=None,
             case="out",
         )
         for name in ("CL", "CD", "CM"):
@@ -283,9 +299,9 @@ def test_log_counts_the_report_files_read(tmp_path, caplog):
     with caplog.at_level(logging.INFO, logger="tvcaero"):
         _reduce(
             [ROOT / "cfd_exports/alpha2.5_mach0.4.frp"],
-            settings.report_params(),
+            settings.reduction,
             tmp_path=tmp_path,
-            reduction=settings.reduction_params(),
+            reduction=None,
         )
     assert re.search(r"\b0 report files", caplog.text), caplog.text
 
@@ -470,7 +486,7 @@ def test_dimensional_definitions_need_no_fluent_reference_values():
     settings = _load({"d": {"kind": "force", "direction": "wind_drag"}}, drop_reference=True)
     assert settings.fluent_reference is None
     assert settings.report_definitions == {
-        "d": {"kind": "force", "coefficient": False, "direction": "wind_drag"}
+        "d": ReportDefinition("force", coefficient=False, wind_axis="wind_drag")
     }
 
 
@@ -488,16 +504,15 @@ def test_report_definitions_in_si():
         }
     )
     cm, fx = settings.report_definitions["cm"], settings.report_definitions["fx"]
-    assert cm["kind"] == "moment" and cm["coefficient"] is True
-    assert cm["axis"] == [0.0, -1.0, 0.0]
-    assert cm["center"] == pytest.approx([1.524, 0.0, 0.0508], rel=1e-12)
-    assert fx == {"kind": "force", "coefficient": False, "direction": [0.6, 0.0, 0.8]}
+    assert cm.kind == "moment" and cm.coefficient is True
+    assert cm.axis == (0.0, -1.0, 0.0)
+    assert cm.center == pytest.approx((1.524, 0.0, 0.0508), rel=1e-12)
+    assert fx == ReportDefinition("force", coefficient=False, direction=(0.6, 0.0, 0.8))
     bundled = load_settings(_merged(SHIPPED, REPORT_FILES_CONFIG))
-    assert bundled.fluent_reference == {
-        "area": 1.0,
-        "length": 1.0,
-        "density": 1.225,
-        "velocity": 1.0,
-    }
-    assert bundled.convergence == {"window": 200, "max_relative_drift": 0.005, "on_failure": "stop"}
+    assert bundled.fluent_reference == FluentReference(
+        area=1.0, length=1.0, density=1.225, velocity=1.0
+    )
+    assert bundled.convergence == ConvergencePolicy(
+        window=200, max_relative_drift=0.005, on_failure="stop"
+    )
     assert math.isclose(bundled.reference.area, 0.5 * 0.3048**2, rel_tol=1e-12)

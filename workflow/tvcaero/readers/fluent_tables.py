@@ -145,6 +145,30 @@ def _parse_table(
             message += "; the file ends here, so it is probably truncated (write or copy it again)"
         return FluentParseError(message, path, index + 1)
 
+    unit_label, force_scale, length_scale = _unit_header(lines, start, kind, fail)
+    net_index = _net_row_index(lines, start + 2, form, fail)
+    _, cells = _parse_row(lines[net_index], form, lambda m: fail(m, net_index))
+    scale = force_scale * (length_scale if kind == "moment" else 1.0)
+    total = tuple(value * scale for value in cells[_TOTAL_COLUMN])
+    if not all(map(math.isfinite, total)):
+        raise fail(
+            f"the Net total {cells[_TOTAL_COLUMN]} is not finite in SI units (overflow)", net_index
+        )
+    groups = match.groups()
+    title_vector = lambda text: _parse_triple(text, lambda m: fail(m, start))  # noqa: E731
+    if kind == "force":
+        direction = title_vector(groups[0]) if form == "scalar" else None
+        center = None
+    else:
+        center = tuple(c * length_scale for c in title_vector(groups[0]))
+        direction = title_vector(groups[1]) if form == "scalar" else None
+    block = Block(kind, form, total, direction, center, unit_label, path, start + 1)
+    return block, net_index + 1
+
+
+def _unit_header(lines: list[str], start: int, kind: str, fail) -> tuple[str, float, float]:
+    """The unit label of the table titled at `start` (the next line) and its force and length
+    scales to SI."""
     header_index = start + 1
     header = _UNIT_HEADER.match(lines[header_index]) if header_index < len(lines) else None
     expected_word = "Forces" if kind == "force" else "Moments"
@@ -167,7 +191,12 @@ def _parse_table(
             f"(expected {'force-length, like n-m' if kind == 'moment' else 'a force, like n'})",
             header_index,
         )
-    columns_index = start + 2
+    return unit_label, force_scale, length_scale
+
+
+def _net_row_index(lines: list[str], columns_index: int, form: str, fail) -> int:
+    """The index of the Net row of the table whose column header is at `columns_index`, its
+    zone rows checked on the way (their cells are not used)."""
     if columns_index >= len(lines) or not _COLUMN_HEADER.match(lines[columns_index]):
         raise fail(
             "expected the column header 'Zone  Pressure  Viscous  Total  Pressure  Viscous  "
@@ -196,23 +225,7 @@ def _parse_table(
             min(net_index, len(lines) - 1),
             missing=True,
         )
-    _, cells = _parse_row(lines[net_index], form, lambda m: fail(m, net_index))
-    scale = force_scale * (length_scale if kind == "moment" else 1.0)
-    total = tuple(value * scale for value in cells[_TOTAL_COLUMN])
-    if not all(map(math.isfinite, total)):
-        raise fail(
-            f"the Net total {cells[_TOTAL_COLUMN]} is not finite in SI units (overflow)", net_index
-        )
-    groups = match.groups()
-    title_vector = lambda text: _parse_triple(text, lambda m: fail(m, start))  # noqa: E731
-    if kind == "force":
-        direction = title_vector(groups[0]) if form == "scalar" else None
-        center = None
-    else:
-        center = tuple(c * length_scale for c in title_vector(groups[0]))
-        direction = title_vector(groups[1]) if form == "scalar" else None
-    block = Block(kind, form, total, direction, center, unit_label, path, start + 1)
-    return block, net_index + 1
+    return net_index
 
 
 def _parse_row(line: str, form: str, fail) -> tuple[str, list[tuple[float, ...]]]:

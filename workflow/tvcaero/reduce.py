@@ -230,6 +230,8 @@ def reduce_case(
 def _at_alpha(loads: Sequence[Load], frame: Frame, alpha_deg: float) -> list[Load]:
     """The loads with each wind-axis direction (``wind_drag``, ``wind_lift``) resolved at the
     case's α (step 3)."""
+    if not any(isinstance(load.direction, str) for load in loads):
+        return list(loads)
     drag_axis, lift_axis = wind_axes(frame, alpha_deg)
     named = {"wind_drag": drag_axis, "wind_lift": lift_axis}
     return [

@@ -81,6 +81,7 @@ def _window_means(histories: list[History], stats: dict[str, WindowStats]) -> li
         loads.append(
             Load(
                 definition.kind,
+                "scalar",
                 (stats[history.name].mean,),
                 direction,  # type: ignore[arg-type]
                 definition.center,

@@ -91,7 +91,9 @@ class Block:
     @property
     def load(self) -> Load:
         """The table's Net total as a load of the case record."""
-        return Load(self.kind, self.total, self.direction, self.center, self.path, self.line)
+        return Load(
+            self.kind, self.form, self.total, self.direction, self.center, self.path, self.line
+        )
 
 
 def read_blocks(path: str | Path) -> list[Block]:

@@ -37,21 +37,19 @@ CONSISTENCY_TOLERANCE = 1e-5
 class Load:
     """One net force [N] or moment [N·m] a file states, in the export's coordinates.
 
-    `total` has three components (the vector) or one: the force along `direction` (a unit
-    vector, or a wind axis), or the moment about the unit vector `direction`. `center` [m] is
-    a moment's centre. `line` is the 1-based line in `path` the value is printed under.
+    `total` has three components (`form` ``vector``) or one (``scalar``): the force along
+    `direction` (a unit vector, or a wind axis), or the moment about the unit vector
+    `direction`. `center` [m] is a moment's centre. `line` is the 1-based line in `path` the
+    value is printed under.
     """
 
     kind: Literal["force", "moment"]
+    form: Literal["scalar", "vector"]
     total: tuple[float, ...]
     direction: Vector | WindAxis | None
     center: Vector | None
     path: str
     line: int
-
-    @property
-    def form(self) -> Literal["scalar", "vector"]:
-        return "vector" if len(self.total) == 3 else "scalar"
 
     @property
     def where(self) -> str:

@@ -76,9 +76,7 @@ def test_the_record_of_a_table_export_is_its_tables_net_totals():
     settings = load_settings(copy.deepcopy(SHIPPED)).reduction
     loads = read_case([str(FX)], settings, "fx")
     blocks = read_blocks(FX)
-    assert [(load.total, load.line) for load in loads.loads] == [
-        (b.total, b.line) for b in blocks
-    ]
+    assert [(load.total, load.line) for load in loads.loads] == [(b.total, b.line) for b in blocks]
     assert loads.half_domain is True and dict(loads.statistics) == {}
 
 

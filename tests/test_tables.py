@@ -78,7 +78,6 @@ def document():
     reference = Reference(area=0.04645152, length=0.1524, moment_center=(1.524, 0.0, 0.0))
     fits = {name: _fit(name) for name in ("CL", "CD", "CM")}
     settings = load_settings(yaml.safe_load((ROOT / "config.yaml").read_text()))
-    convergence = {"window": 200, "max_relative_drift": 0.005, "on_failure": "stop"}
     doc = coefficients_document(
         fits,
         cases,
@@ -86,7 +85,7 @@ def document():
         geometry=settings.geometry,
         damping=settings.damping,
         half_domain=True,
-        convergence=convergence,
+        convergence=settings.convergence,
         model=settings.model,
     )
     validate_coefficients(doc)

@@ -3,7 +3,14 @@ figures."""
 
 from pathlib import Path
 
-from tvcaero.config import DampingOptions, Geometry, ModelSettings, Reference, TableGrid
+from tvcaero.config import (
+    ConvergencePolicy,
+    DampingOptions,
+    Geometry,
+    ModelSettings,
+    Reference,
+    TableGrid,
+)
 from tvcaero.params import from_plain
 from tvcaero.steps import products_step, run_logged
 
@@ -23,7 +30,7 @@ run_logged(
     half_domain=params.half_domain,
     geometry=from_plain(Geometry, params.geometry),
     damping=from_plain(DampingOptions, params.damping),
-    convergence=params.convergence,  # plain data: its type belongs to the reduction side
+    convergence=from_plain(ConvergencePolicy, params.convergence),
     model=from_plain(ModelSettings, params.model),
     processes=sm.threads,
 )

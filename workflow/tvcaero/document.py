@@ -26,7 +26,7 @@ from .files import SCHEMA_DIR
 from .models import MODELS, denominator_pole
 
 if TYPE_CHECKING:  # the evaluator imports this module: keep lmfit out of its imports
-    from .config import DampingOptions, Geometry, ModelSettings, Reference
+    from .config import ConvergencePolicy, DampingOptions, Geometry, ModelSettings, Reference
     from .fitting import FitResult
 
 SCHEMA_VERSION = "1.2.0"
@@ -76,7 +76,7 @@ def coefficients_document(
     geometry: Geometry,
     damping: DampingOptions,
     half_domain: bool,
-    convergence: Mapping[str, Any],
+    convergence: ConvergencePolicy,
     model: ModelSettings,
 ) -> dict[str, Any]:
     """The coefficients document for `fits`, fitted to `cases` (the per-case records), with the
@@ -143,7 +143,7 @@ def validity_block(cases: list[dict[str, Any]], max_mach: float) -> dict[str, An
 
 
 def provenance_block(
-    cases: list[dict[str, Any]], half_domain: bool, convergence: Mapping[str, Any]
+    cases: list[dict[str, Any]], half_domain: bool, convergence: ConvergencePolicy
 ) -> dict[str, Any]:
     """Where the numbers came from: the versions that made them, the fit, the convergence
     check and the SHA-256 of every case's inputs."""
@@ -244,15 +244,17 @@ def fin_set(document: Mapping[str, Any]) -> FinGeometry:
     return FinGeometry(fin_count=int(geometry["fin_count"]), **lengths)
 
 
-def convergence_summary(cases: list[dict[str, Any]], settings: Mapping[str, Any]) -> dict[str, Any]:
+def convergence_summary(
+    cases: list[dict[str, Any]], settings: ConvergencePolicy
+) -> dict[str, Any]:
     """The convergence check over the cases: settings, how many had report-file histories,
     which were kept although unconverged, and the largest drift."""
     checked = [c for c in cases if c["convergence"]]
     drifts = [s["drift"] for c in checked for s in c["convergence"].values()]
     return {
-        "window": settings["window"],
-        "max_relative_drift": settings["max_relative_drift"],
-        "on_failure": settings["on_failure"],
+        "window": settings.window,
+        "max_relative_drift": settings.max_relative_drift,
+        "on_failure": settings.on_failure,
         "cases_with_histories": len(checked),
         "unconverged_cases": [c["case"] for c in checked if not c["converged"]],
         "largest_drift": max(drifts) if drifts else None,

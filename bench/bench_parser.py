@@ -2,7 +2,8 @@
 
 The transcript is the bundled example's tables (every case's Forces report) repeated until the
 file is about 50 MB, as a long run that printed its tables many times would be. Prints MB/s of
-``tvcaero.fluent.read_blocks`` and of ``Path.read_text().split()`` measured in the same run, and
+``tvcaero.readers.fluent_tables.read_blocks`` and of ``Path.read_text().split()`` measured in
+the same run, and
 their ratio.
 """
 

@@ -3,8 +3,7 @@
 The transcript is the bundled example's tables (every case's Forces report) repeated until the
 file is about 50 MB, as a long run that printed its tables many times would be. Prints MB/s of
 ``tvcaero.readers.fluent_tables.read_blocks`` and of ``Path.read_text().split()`` measured in
-the same run, and
-their ratio.
+the same run, and their ratio.
 """
 
 from __future__ import annotations

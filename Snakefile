@@ -1,10 +1,10 @@
-# tvcaero: Fluent force reports -> fitted aerodynamic coefficient models.
+# tvcaero: CFD exports -> fitted aerodynamic coefficient models.
 #
 #   cfd_exports/ (the exports of every case, listed in cases.csv)
-#     -> build/cases.json          reduce_cases: loads and C_L, C_D, C_M of every case (a case
-#                                  whose inputs did not change comes from build/cache/)
-#     -> build/fits/, build/figures/, build/tables/
-#                                  products: models, regression and lookup tables, figures
+#     -> build/cases.json, build/fits/, build/figures/, build/tables/
+#                                  products: the loads and C_L, C_D, C_M of every case (a case
+#                                  whose inputs did not change comes from build/cache/), the
+#                                  models, regression and lookup tables, figures
 #     -> fits/                     publish: swapped in whole (tvcaero.publish) only once every
 #                                  step has succeeded, so a failed or killed run leaves the
 #                                  last good results untouched
@@ -19,7 +19,6 @@ report: "workflow/report/workflow.rst"
 
 
 include: "workflow/rules/common.smk"
-include: "workflow/rules/reduce.smk"
 include: "workflow/rules/products.smk"
 include: "workflow/rules/publish.smk"
 include: "workflow/rules/tvc.smk"  # targets tvc, montecarlo: not in the default run
@@ -51,5 +50,5 @@ onerror:
     release_exit_timer(workflow.scheduler)
     # the next run runs every step again, so the same bad input fails again (the figures
     # folder, a directory() output, is removed with its files)
-    forget_publish([*rules.reduce_cases.output, *rules.products.output, *rules.publish.output])
+    forget_publish([*rules.products.output, *rules.publish.output])
     print_failure(log)  # tvcaero's message of each failed job, as the last lines

@@ -210,8 +210,6 @@ def test_other_grids_keep_the_optimum_and_the_mre():
 def fitted(tmp_path_factory) -> dict[str, Path]:
     """fit_step (what rule products runs) on the records of the committed force tables."""
     directory = tmp_path_factory.mktemp("fits")
-    records = directory / "cases.json"
-    records.write_text(json.dumps(_records("tables")))
     config = _settings("tables")
     outputs = {
         "coefficients": directory / "coefficients.json",
@@ -221,7 +219,7 @@ def fitted(tmp_path_factory) -> dict[str, Path]:
         "table_tex": directory / "regression_table.tex",
     }
     model_, frame, _ = fit_step(
-        str(records),
+        _records("tables"),
         **{k: str(v) for k, v in outputs.items()},
         **fit_settings(config),
     )

@@ -11,6 +11,8 @@ import dataclasses
 import hashlib
 import math
 import re
+import subprocess
+import sys
 from pathlib import Path
 from typing import NamedTuple
 
@@ -18,6 +20,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from tvcaero import units
 from tvcaero.errors import FluentParseError
 from tvcaero.readers.fluent_format import force_title, format_table, moment_title
 from tvcaero.readers.fluent_tables import Block, parse_blocks, read_blocks
@@ -350,6 +353,25 @@ def test_moment_unit_label_converts_total_and_center(label, force, length):
     for block in (vector, scalar):
         assert block.center == pytest.approx((-1.1323 * length, 0.0, 0.0), rel=1e-12)
     assert scalar.direction == (1.0, 0.0, 0.0)
+
+
+@pytest.mark.parametrize("label", ["n", "N", "n-m", "N-m", "N-M"])
+def test_si_labels_read_without_pint_equal_pints_conversion(label):
+    """The SI labels' factors (read without pint: tvcaero.units.SI_LABELS) are pint's."""
+    assert units.fluent_label_units(label) == units._pint_label_units(label) == (1.0, 1.0)
+
+
+def test_genuine_si_tables_are_read_without_importing_pint():
+    """The genuine FX and MX tables (labels ``n``, ``n-m``) are read in a new interpreter
+    without importing pint: the premise of the products job's saving (tvcaero.units)."""
+    code = (
+        "import sys; from tvcaero.readers.fluent_tables import read_blocks; "
+        f"[read_blocks(p) for p in sys.argv[1:]]; print('pint' in sys.modules)"
+    )
+    paths = [str(DATA / FX), str(DATA / MX)]
+    result = subprocess.run([sys.executable, "-c", code, *paths], capture_output=True, text=True)
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.strip() == "False"
 
 
 # ---------------------------------------------------------------------------------------------

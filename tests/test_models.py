@@ -294,7 +294,7 @@ def test_custom_expression_round_trips_config_fit_json_evaluator(finished_run, t
         for name in ("coefficients", "cases", "table_csv", "table_md", "table_tex")
     }
     evaluator, _, comparison = fit_step(
-        str(finished_run / "build" / "cases.json"),
+        json.loads((finished_run / "build" / "cases.json").read_text()),
         **outputs,
         **fit_settings(settings),
     )

@@ -301,13 +301,12 @@ def test_a_failed_gate_writes_nothing(finished_run, tmp_path):
     (outlier,) = (r for r in records if r["case"] == OUTLIER)
     for name in ("CL", "CD", "CM"):
         outlier[name] *= 10
-    (tmp_path / "cases.json").write_text(json.dumps(records))
     settings = load_settings(*read_config(ROOT / "config.yaml", [], {}))
     outputs = {k: str(tmp_path / "out" / k) for k in ("coefficients", "cases", "table_csv")}
     outputs |= {k: str(tmp_path / "out" / k) for k in ("table_md", "table_tex")}
     with pytest.raises(FitError, match=rf"CM: the fit .*\n    {re.escape(OUTLIER)} "):
         fit_step(
-            str(tmp_path / "cases.json"),
+            records,
             **outputs,
             **fit_settings(settings),
         )

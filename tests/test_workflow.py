@@ -192,20 +192,20 @@ def test_second_run_changes_no_byte(run_copy):
     assert _hashes(run_copy) == before
 
 
-AGGREGATE_JOBS = ["all", "products", "publish", "reduce_cases"]
+AGGREGATE_JOBS = ["all", "products", "publish"]
 
 
 def _reduced_cases(directory: Path) -> str:
-    """The reduction job's summary line: how many cases it reduced and how many it reused."""
+    """The reduction's summary line: how many cases it reduced and how many it reused."""
     result = snakemake(directory)
     assert result.returncode == 0, result.stderr[-3000:]
-    log = (directory / "build/logs/reduce_cases.log").read_text()
+    log = (directory / "build/logs/products.log").read_text()
     return re.search(r"\d+ cases: \d+ reduced, \d+ unchanged", log).group(0)
 
 
 def test_changed_export_reruns_only_its_chain(run_copy):
-    """Editing one export reruns the reduction job, which reduces only that case (the others
-    come from its cache), and the aggregate steps."""
+    """Editing one export reruns the products job, which reduces only that case (the others
+    come from its cache), and the publish step."""
     directory = run_copy
     export = directory / "cfd_exports" / "alpha2.5_mach0.4.frp"
     export.write_text(export.read_text() + "\n")
@@ -234,7 +234,7 @@ def test_same_value_in_other_units_reruns_nothing(run_copy):
     directory = run_copy
     config = directory / "config.yaml"
     config.write_text(config.read_text().replace("area: 0.5 ft^2", "area: 72 in^2"))
-    assert "reduce_cases" not in _planned_jobs(directory)
+    assert _planned_jobs(directory) == []
 
 
 def test_changed_reference_value_reruns_every_case(run_copy):
@@ -438,9 +438,9 @@ def test_slurm_profile_builds_the_dag(tmp_path):
     result = snakemake(directory, "--profile", "profiles/slurm", "--dry-run")
     assert result.returncode == 0, result.stderr[-3000:]
     output = result.stdout + result.stderr
-    for rule in ("reduce_cases", "products", "publish"):
+    for rule in ("products", "publish"):
         assert re.search(rf"^{rule}\s+1$", output, flags=re.M), rule
-    assert "mem_mb=1009" in output  # the reduction job's memory: 1000 MB + 18 exports / 2
+    assert "mem_mb=2009" in output  # the products job's memory: 2000 MB + 18 exports / 2
 
 
 def test_reduction_cache_keeps_only_current_cases(run_copy):

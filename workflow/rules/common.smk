@@ -5,6 +5,7 @@ import sys
 try:
     from tvcaero import __version__ as TVCAERO_VERSION, load_settings, read_manifest
     from tvcaero.configfile import read_config
+    from tvcaero.manifest import case_entries
     from tvcaero.failures import stop_on_bad_input
     from tvcaero.units import UnitCache
     from tvcaero.snakemake_timer import release_exit_timer
@@ -44,35 +45,13 @@ with stop_on_bad_input():  # a bad config or manifest: its message, last, no tra
     }
 
 
+# Each case's manifest entry, its files and its state: what the products job reduces.
+CASE_PARAMS = case_entries(CASES.values(), SETTINGS.freestream)
 
 
-def case_state(case):
-    """Freestream of one case: its manifest row, with the config's defaults filled in."""
-    freestream = SETTINGS.freestream
-    return {
-        "alpha_deg": case.alpha_deg,
-        "mach": case.mach,
-        "pressure": case.pressure if case.pressure is not None else freestream.pressure,
-        "temperature": (
-            case.temperature if case.temperature is not None else freestream.temperature
-        ),
-        "gamma": freestream.gamma,
-        "gas_constant": freestream.gas_constant,
-    }
-
-
-# Each case's manifest entry, its files and its state: the params of the one reduction job.
-CASE_PARAMS = {
-    case_id: {
-        "file": case.file,
-        "exports": [str(path) for path in case.exports],
-        "state": case_state(case),
-    }
-    for case_id, case in sorted(CASES.items())
-}
-def reduction_memory_mb(wildcards, input):
-    """Memory of the reduction job for a cluster: a base plus about 0.5 MB per export."""
-    return 1000 + len(input) // 2
+def products_memory_mb(wildcards, input):
+    """Memory of the products job for a cluster: a base plus about 0.5 MB per export."""
+    return 2000 + len(input) // 2
 
 
 ALL_EXPORTS = sorted({path for entry in CASE_PARAMS.values() for path in entry["exports"]})
@@ -84,12 +63,12 @@ CASE_CACHE = "build/cache/cases"  # tvcaero.cache.RecordCache of the reductions
 def prepare_caches():
     """Called by onstart (never in a dry run, and only when jobs are to run): save this parse's
     unit conversions, and drop the case cache when the reduction runs because the user forced
-    it (--forceall, --forcerun reduce_cases, --force build/cases.json), so that every case is
+    it (--forceall, --forcerun products, --force build/cases.json), so that every case is
     reduced again rather than read back."""
     from tvcaero.cache import RecordCache
 
     UNIT_CACHE.save()
     dag = workflow.dag
-    jobs = [job for job in dag.needrun_jobs() if job.rule.name == "reduce_cases"]
+    jobs = [job for job in dag.needrun_jobs() if job.rule.name == "products"]
     if any(dag.reason(job).forced for job in jobs):
         RecordCache(CASE_CACHE).clear()

@@ -1,12 +1,17 @@
 rule products:
-    """Fit Eqs 3, 4 and 6 to every case, then write the coefficients file, the case table, the
-    regression tables, the lookup tables and the figures, in one job: the imports (pandas, lmfit,
-    matplotlib) cost more than the work, so one job beats three, and the figures are drawn in
-    forked processes that share those imports (bench/bench_workflow.py)."""
+    """Everything built from the CFD exports, in one job: each case's loads and coefficients
+    (a case whose inputs did not change is read back from build/cache/, see
+    tvcaero.steps.reduce_cases_step), the fit of Eqs 3, 4 and 6, then the coefficients file,
+    the case table, the regression tables, the lookup tables and the figures. One job, not
+    one per step: a job's start and imports (pandas, lmfit, matplotlib) cost more than its
+    work, and the figures are drawn in forked processes that share those imports
+    (bench/bench_workflow.py)."""
     input:
-        records=rules.reduce_cases.output.records,
+        exports=ALL_EXPORTS,
         style="workflow/tvcaero.mplstyle",
     output:
+        # every case's record (loads, coefficients, convergence), as the fit reads them
+        records="build/cases.json",
         # the report's items are these files (fits/ holds copies; publish.smk)
         coefficients=report(
             "build/fits/coefficients.json",
@@ -39,10 +44,13 @@ rule products:
         "build/benchmarks/products.tsv"
     threads: 4  # figures drawn in parallel; Snakemake lowers it to the cores it has
     resources:
-        mem_mb=2000,
+        mem_mb=products_memory_mb,
         runtime=15,  # minutes
     params:
+        cases=CASE_PARAMS,
+        cache=CASE_CACHE,
         # typed settings as plain data (tvcaero.params), rebuilt by the script
+        reduction=to_plain(SETTINGS.reduction),
         reference=to_plain(SETTINGS.reference),
         half_domain=SETTINGS.half_domain,
         geometry=to_plain(SETTINGS.geometry),

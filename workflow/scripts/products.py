@@ -1,5 +1,5 @@
-"""Snakemake script of rule products: case records -> coefficients, tables, lookup tables and
-figures."""
+"""Snakemake script of rule products: the cases' exports -> case records, coefficients, tables,
+lookup tables and figures."""
 
 from pathlib import Path
 
@@ -9,6 +9,7 @@ from tvcaero.config import (
     FitSettings,
     Geometry,
     ModelSettings,
+    ReductionSettings,
     Reference,
     TableGrid,
 )
@@ -30,8 +31,11 @@ fit_outputs = (
 run_logged(
     sm.log[0],
     products_step,
-    sm.input.records,
+    params.cases,
     sm.input.style,
+    records=sm.output.records,
+    reduction=from_plain(ReductionSettings, params.reduction),
+    cache=params.cache,
     fit_outputs={name: sm.output[name] for name in fit_outputs},
     figures=sm.output.figures,
     tables=str(Path(sm.output.tables[0]).parent),

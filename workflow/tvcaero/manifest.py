@@ -15,10 +15,15 @@ import math
 import os
 import re
 import stat
+from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from .errors import ManifestError
+
+if TYPE_CHECKING:
+    from .config import Freestream
 
 REQUIRED_COLUMNS = ("file", "alpha_deg", "mach")
 OPTIONAL_COLUMNS = ("pressure_pa", "temperature_k")
@@ -53,6 +58,29 @@ class Case:
     temperature: float | None
     line: int
     exports: tuple[Path, ...]
+
+
+def case_entries(cases: Iterable[Case], freestream: Freestream) -> dict[str, dict]:
+    """What the reduction takes of each case (:func:`tvcaero.steps.reduce_cases_step`), sorted
+    by case: its manifest ``file``, its ``exports`` and its ``state`` (the manifest row's
+    freestream, the config's defaults filled in), as plain data for Snakemake's params."""
+    return {
+        case.id: {
+            "file": case.file,
+            "exports": [str(path) for path in case.exports],
+            "state": {
+                "alpha_deg": case.alpha_deg,
+                "mach": case.mach,
+                "pressure": freestream.pressure if case.pressure is None else case.pressure,
+                "temperature": (
+                    freestream.temperature if case.temperature is None else case.temperature
+                ),
+                "gamma": freestream.gamma,
+                "gas_constant": freestream.gas_constant,
+            },
+        }
+        for case in sorted(cases, key=lambda case: case.id)
+    }
 
 
 def case_id(file: str) -> str:

@@ -42,8 +42,9 @@ log = logging.getLogger("tvcaero")
 
 def reduce_cases_step(
     cases: dict[str, dict], output: str, *, settings: ReductionSettings, cache: str
-) -> None:
-    """Reduce every case and write the records, sorted by case, as one JSON list to `output`.
+) -> list[dict[str, Any]]:
+    """Reduce every case and write the records, sorted by case, as one JSON list to `output`;
+    the records.
 
     `cases` maps each case to its ``file`` (as the manifest names it), ``exports`` (its files)
     and ``state``. A case whose exports, state and settings are unchanged since it was last
@@ -91,7 +92,9 @@ def reduce_cases_step(
         len(cases) - reduced,
         cache,
     )
-    write_atomic(output, join_records(records))
+    text = join_records(records)
+    write_atomic(output, text)
+    return json.loads(text)
 
 
 def join_records(records: Iterable[tuple[dict[str, Any], str]]) -> str:
@@ -193,7 +196,7 @@ def _combined_sha256(exports: Sequence[str]) -> str:
 
 
 def fit_step(
-    case_records: str,
+    records: list[dict[str, Any]],
     *,
     coefficients: str,
     cases: str,
@@ -210,7 +213,8 @@ def fit_step(
     model: ModelSettings,
     fit: FitSettings,
 ) -> tuple[AeroModel, pd.DataFrame, list[Comparison]]:
-    """Fit the configured models (`fit.models`) to every case, pass them through the quality
+    """Fit the configured models (`fit.models`) to every case (`records`, as
+    :func:`reduce_cases_step` returns them), pass them through the quality
     gates (:mod:`tvcaero.quality`; a failed gate raises before anything is written), compare
     every candidate model, and write the coefficients file (validated once, here), the case
     table, the regression tables and (when `comparison_csv`, `comparison_md` are given) the
@@ -222,7 +226,6 @@ def fit_step(
     from .document import coefficients_document, quality_block
     from .model import AeroModel
 
-    records = json.loads(Path(case_records).read_text())
     frame = pd.DataFrame(records).sort_values(["mach", "alpha_deg", "case"], kind="stable")
     fits = _fit_all(frame, fit)
     comparison = _compare_all(frame, fits)
@@ -298,9 +301,12 @@ def _compare_all(frame: pd.DataFrame, fits: dict[str, FitResult]) -> list[Compar
 
 
 def products_step(
-    records: str,
+    cases: dict[str, dict],
     style: str,
     *,
+    records: str,
+    reduction: ReductionSettings,
+    cache: str,
     fit_outputs: dict[str, str],
     figures: str,
     tables: str,
@@ -308,21 +314,27 @@ def products_step(
     processes: int = 1,
     **settings: Any,
 ) -> None:
-    """Everything built from the case records, in one job: the fit and its files
-    (:func:`fit_step`, with `settings`), then from the fitted model in memory the lookup tables
-    into the folder `tables` and the figures into the folder `figures` (in up to `processes`
-    processes, forked as the step starts: :mod:`tvcaero.drawer`). The time of each part goes to
-    the log (read by the benchmarks)."""
+    """Everything built from the `cases`' exports, in one job: the case records
+    (:func:`reduce_cases_step`, written to `records`), the fit and its files (:func:`fit_step`,
+    with `settings`), then from the fitted model in memory the lookup tables into the folder
+    `tables` and the figures into the folder `figures` (in up to `processes` processes, forked
+    as the step starts: :mod:`tvcaero.drawer`). The time of each part goes to the log (read by
+    the benchmarks)."""
     import pandas  # noqa: F401  (before the drawer is forked, so that it shares the import)
 
     from .drawer import figure_drawer
-    from .export.lookup import write_tables
 
     with figure_drawer(processes) as drawer:  # imports matplotlib while this process fits
-        import lmfit  # noqa: F401  (the fit's import, after the fork and outside its time)
+        with _timed("reduction"):
+            case_records = reduce_cases_step(cases, records, settings=reduction, cache=cache)
+        # the fit's imports (lmfit; SciPy also through the lookup tables' AeroModel and its
+        # atmosphere), after the fork and outside the fit's time
+        import lmfit  # noqa: F401
+
+        from .export.lookup import write_tables
 
         with _timed("fit"):
-            model, frame, comparison = fit_step(records, **fit_outputs, **settings)
+            model, frame, comparison = fit_step(case_records, **fit_outputs, **settings)
         with _timed("lookup tables"):
             write_tables(model, grid, tables, Path(fit_outputs["coefficients"]).name)
         with _timed("figures"):
@@ -339,16 +351,18 @@ def _timed(part: str) -> Iterator[None]:
 
 
 def run_logged(log_file: str, step: Callable[..., None], *args: Any, **kwargs: Any) -> None:
-    """Run `step` logging everything to `log_file` and warnings and errors to stderr; exit 1
-    with the error's message (one per bad input) when the input is bad."""
+    """Run `step` logging tvcaero's messages (and other libraries' warnings) to `log_file` and
+    warnings and errors to stderr; exit 1 with the error's message (one per bad input) when
+    the input is bad."""
     terminal = logging.StreamHandler(sys.stderr)
     terminal.setLevel(logging.WARNING)
     logging.basicConfig(
-        level=logging.INFO,
+        level=logging.WARNING,  # not fontTools' dozens of lines per PDF font subset
         format="%(asctime)s %(levelname)s %(message)s",
         handlers=[logging.FileHandler(log_file, mode="w"), terminal],
         force=True,
     )
+    log.setLevel(logging.INFO)
     try:
         step(*args, **kwargs)
     except TvcaeroError as e:

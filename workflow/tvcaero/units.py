@@ -227,6 +227,13 @@ _FLUENT_ALIASES = {
 }
 
 
+#: Fluent's labels of SI units (any case: ``n``, ``N-m``), whose scale factors are 1: they are
+#: read without pint, whose import and registry cost about 0.4 s in the job that reduces the
+#: exports, for a conversion that is the identity (tests/test_fluent.py checks them against
+#: pint's).
+SI_LABELS = ("n", "n-m")
+
+
 @cache  # a transcript repeats its few labels thousands of times
 def fluent_label_units(label: str) -> tuple[float, float]:
     """Scale factors to SI of a Fluent unit label: (force in N per unit, length in m per unit).
@@ -237,6 +244,13 @@ def fluent_label_units(label: str) -> tuple[float, float]:
     """
     if not _FLUENT_LABEL.match(label.strip()):
         raise ValueError(f"unit label {label!r} is neither 'force' nor 'force-length'")
+    if label.strip().lower() in SI_LABELS:
+        return 1.0, 1.0
+    return _pint_label_units(label)
+
+
+def _pint_label_units(label: str) -> tuple[float, float]:
+    """:func:`fluent_label_units` of a well-formed label, converted by pint."""
     import pint
 
     parts = label.strip().split("-")

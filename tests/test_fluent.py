@@ -366,7 +366,7 @@ def test_genuine_si_tables_are_read_without_importing_pint():
     without importing pint: the premise of the products job's saving (tvcaero.units)."""
     code = (
         "import sys; from tvcaero.readers.fluent_tables import read_blocks; "
-        f"[read_blocks(p) for p in sys.argv[1:]]; print('pint' in sys.modules)"
+        "[read_blocks(p) for p in sys.argv[1:]]; print('pint' in sys.modules)"
     )
     paths = [str(DATA / FX), str(DATA / MX)]
     result = subprocess.run([sys.executable, "-c", code, *paths], capture_output=True, text=True)

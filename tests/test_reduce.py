@@ -109,9 +109,7 @@ def printed(vector) -> np.ndarray:
 # --- wind axes ------------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize(
-    "frame", [FRAME_XZ, FRAME_XY, Frame((0, 0, -1), (1, 0, 0))]
-)
+@pytest.mark.parametrize("frame", [FRAME_XZ, FRAME_XY, Frame((0, 0, -1), (1, 0, 0))])
 def test_wind_axes_at_zero_alpha_are_the_frame(frame):
     """At α = 0 drag is along freestream_at_zero_alpha and lift along lift_at_zero_alpha."""
     u, lift = wind_axes(frame, 0.0)

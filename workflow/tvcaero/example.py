@@ -326,4 +326,3 @@ def _write_manifest(directory: Path, cases: list[ExampleCase], file_of) -> Path:
         writer.writerow(["file", "alpha_deg", "mach"])
         writer.writerows([file_of(c), f"{c.alpha_deg:g}", f"{c.mach:g}"] for c in cases)
     return manifest
-

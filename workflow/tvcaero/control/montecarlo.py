@@ -60,9 +60,7 @@ def draw_parameters(model: AeroModel, rng: np.random.Generator) -> dict[str, flo
     """``{"CL.A": …, …}``: the static parameters of one model drawn by
     :meth:`AeroModel.sample` with `rng` (one row of the file's bootstrap ensembles)."""
     (drawn,) = model.sample(1, seed=rng)
-    return {
-        f"{name}.{p}": float(v) for name in STATIC for p, v in drawn.parameters[name].items()
-    }
+    return {f"{name}.{p}": float(v) for name in STATIC for p, v in drawn.parameters[name].items()}
 
 
 def draw(model: AeroModel, seed: int, index: int, count: int, d: Dispersions) -> dict[str, Any]:

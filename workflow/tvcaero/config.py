@@ -206,7 +206,7 @@ class Settings:
 
     @property
     def reduction(self) -> ReductionSettings:
-        """What reducing a case needs (the params of the reduction job)."""
+        """What reducing a case needs (the reduction's params of the products job)."""
         return ReductionSettings(
             half_domain=self.half_domain,
             frame=self.frame,

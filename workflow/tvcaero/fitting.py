@@ -319,7 +319,8 @@ def _fit_failed(name: str, message: str, alpha, mach, data, files: Sequence[str]
         f"{listed}. Such values do not follow the model: check that each "
         "export is of the α and Mach its manifest row says, and that exports.frame is the "
         "frame of the exports (lift_at_zero_alpha the lift direction, in the symmetry plane, "
-        "not along a half model's cut-plane normal); build/cases.json holds every case's values"
+        "not along a half model's cut-plane normal); build/logs/products.log lists every "
+        "case's values"
     )
 
 

@@ -94,7 +94,18 @@ def reduce_cases_step(
     )
     text = join_records(records)
     write_atomic(output, text)
-    return json.loads(text)
+    decoded = json.loads(text)
+    for record in decoded:  # in the log, which a failed fit leaves (unlike `output`)
+        log.info(
+            "%s (alpha %g deg, Mach %g): CL=%.6g CD=%.6g CM=%.6g",
+            record["file"],
+            record["alpha_deg"],
+            record["mach"],
+            record["CL"],
+            record["CD"],
+            record["CM"],
+        )
+    return decoded
 
 
 def join_records(records: Iterable[tuple[dict[str, Any], str]]) -> str:
@@ -173,7 +184,6 @@ def reduce_case_record(
         "reconstructed": loads.reconstructed,  # marked as the example's data, not CFD
     }
     record["tables_used"] = [_within_case(used, exports) for used in result.tables_used]
-    log.info("%s: CL=%.6g CD=%.6g CM=%.6g", case, result.CL, result.CD, result.CM)
     return record
 
 

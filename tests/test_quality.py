@@ -202,6 +202,12 @@ def test_outlier_stops_the_run_naming_it_and_warn_publishes_it_flagged(run_copy)
     assert "\nError: CL: the fit does not describe its data" in stderr
     assert "Nothing was published" in stderr
     assert "raise fit.quality.max_mre_percent or set fit.quality.on_failure: warn" in stderr
+    # the log the message points to is left, with the outlier's 10x value among every case's
+    assert "build/logs/products.log lists every case's values" in stderr
+    log = (directory / "build/logs/products.log").read_text()
+    assert len(re.findall(r"\(alpha \S+ deg, Mach \S+\): CL=", log)) == 18
+    logged = re.search(rf"{re.escape(OUTLIER)} \(alpha 2.5 deg, Mach 0.4\): CL=(\S+) ", log)
+    assert float(logged[1]) == pytest.approx(10 * committed["CL"], rel=1e-4)
     for name in ("CL", "CD", "CM"):
         match = re.search(
             rf"^(?:Error: )?{name}: the fit does not describe its data: mean relative error "

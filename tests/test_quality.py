@@ -202,6 +202,12 @@ def test_outlier_stops_the_run_naming_it_and_warn_publishes_it_flagged(run_copy)
     assert "\nError: CL: the fit does not describe its data" in stderr
     assert "Nothing was published" in stderr
     assert "raise fit.quality.max_mre_percent or set fit.quality.on_failure: warn" in stderr
+    # the log the message points to is left, with the outlier's 10x value among every case's
+    assert "build/logs/products.log lists every case's values" in stderr
+    log = (directory / "build/logs/products.log").read_text()
+    assert len(re.findall(r"\(alpha \S+ deg, Mach \S+\): CL=", log)) == 18
+    logged = re.search(rf"{re.escape(OUTLIER)} \(alpha 2.5 deg, Mach 0.4\): CL=(\S+) ", log)
+    assert float(logged[1]) == pytest.approx(10 * committed["CL"], rel=1e-4)
     for name in ("CL", "CD", "CM"):
         match = re.search(
             rf"^(?:Error: )?{name}: the fit does not describe its data: mean relative error "
@@ -301,13 +307,12 @@ def test_a_failed_gate_writes_nothing(finished_run, tmp_path):
     (outlier,) = (r for r in records if r["case"] == OUTLIER)
     for name in ("CL", "CD", "CM"):
         outlier[name] *= 10
-    (tmp_path / "cases.json").write_text(json.dumps(records))
     settings = load_settings(*read_config(ROOT / "config.yaml", [], {}))
     outputs = {k: str(tmp_path / "out" / k) for k in ("coefficients", "cases", "table_csv")}
     outputs |= {k: str(tmp_path / "out" / k) for k in ("table_md", "table_tex")}
     with pytest.raises(FitError, match=rf"CM: the fit .*\n    {re.escape(OUTLIER)} "):
         fit_step(
-            str(tmp_path / "cases.json"),
+            records,
             **outputs,
             **fit_settings(settings),
         )

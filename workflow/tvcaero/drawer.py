@@ -4,10 +4,10 @@ The products job imports pandas, lmfit (with SciPy) and matplotlib, and its impo
 than its fits. The fits need lmfit, the figures matplotlib, and neither needs the other
 (:mod:`tvcaero.figures` imports no lmfit: :mod:`tvcaero.fitting` imports it in its fit
 function). So :func:`figure_drawer` forks one process as the job starts, which imports the
-drawing modules while this process imports lmfit and fits; once the fit is done, the drawer
-draws the figures (in its own pool, :func:`tvcaero.figures.figure_pool`) from the fitted
-document it is handed. On two cores the matplotlib import then costs no wall time
-(bench/bench_workflow.py).
+drawing modules while this process reduces the cases, imports lmfit and fits; once the fit
+is done, the drawer draws the figures (in its own pool, :func:`tvcaero.figures.figure_pool`)
+from the fitted document it is handed. On two cores the matplotlib import then costs no wall
+time (bench/bench_workflow.py).
 
 Premise: forked before anything imports matplotlib, the job's process never imports it, and
 the figures are the bytes drawn in one process. ``tests/test_drawer.py`` checks both, in a new

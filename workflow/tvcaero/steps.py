@@ -334,7 +334,7 @@ def products_step(
 
     from .drawer import figure_drawer
 
-    with figure_drawer(processes) as drawer:  # imports matplotlib while this process fits
+    with figure_drawer(processes) as drawer:  # imports matplotlib while this one reduces, fits
         with _timed("reduction"):
             case_records = reduce_cases_step(cases, records, settings=reduction, cache=cache)
         # the fit's imports (lmfit; SciPy also through the lookup tables' AeroModel and its

@@ -27,11 +27,12 @@ from tvcaero import figures
 if sys.argv[4] == "keep":  # the layout tables kept: what matplotlib embeds by itself
     figures.layout_tables_dropped = contextlib.nullcontext
 from tvcaero.tables import CASE_COLUMNS
+from tvcaero.view import FittedView
 fits = Path(sys.argv[1])
 document = json.loads((fits / "coefficients.json").read_text())
 cases = pd.read_csv(fits / "cases.csv").rename(columns={v: k for k, v in CASE_COLUMNS.items()})
 start = time.perf_counter()
-figures.write_figures(document, cases, {}, sys.argv[2], sys.argv[3])
+figures.write_figures(FittedView.of(document), cases, {}, sys.argv[2], sys.argv[3])
 print(time.perf_counter() - start)
 """
 

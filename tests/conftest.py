@@ -72,18 +72,13 @@ def recorded_versions_installed() -> tuple[bool, dict[str, str]]:
     return all(metadata.version(p) == v for p, v in recorded.items()), recorded
 
 
-def fit_settings(settings) -> dict:
-    """The settings `tvcaero.steps.fit_step` (and `products_step`) take, from a
-    :class:`tvcaero.config.Settings`, as the products rule passes them."""
-    return {
-        "reference": settings.reference,
-        "half_domain": settings.half_domain,
-        "geometry": settings.geometry,
-        "damping": settings.damping,
-        "convergence": settings.convergence,
-        "model": settings.model,
-        "fit": settings.fit,
-    }
+def reduced(exports, **arguments) -> dict:
+    """The JSON object of the case record that `tvcaero.steps.reduce_case_record` makes of
+    `exports` (as ``build/cases.json`` holds it; histories apart)."""
+    from tvcaero.steps import reduce_case_record
+
+    record, _ = reduce_case_record(exports, **arguments)
+    return record.to_json()
 
 
 def changed(config: dict, **changes) -> dict:

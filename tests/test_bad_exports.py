@@ -21,12 +21,12 @@ import yaml
 from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
+from conftest import reduced
 from tvcaero.config import load_settings
 from tvcaero.errors import FitError, FluentParseError, ReductionError, TvcaeroError
 from tvcaero.fitting import fit_coefficient
 from tvcaero.readers.fluent_reports import parse_report_file
 from tvcaero.readers.fluent_tables import latest_tables, parse_blocks, read_blocks
-from tvcaero.steps import reduce_case_record
 
 ROOT = Path(__file__).resolve().parent.parent
 SAMPLES = ROOT / "tests" / "data" / "fluent-samples"
@@ -58,7 +58,7 @@ def _state(alpha_deg: float, mach: float) -> dict:
 
 def _reduce(path: Path, alpha_deg: float = 2.5, mach: float = 0.5, cfg=None, reports=None):
     cfg = cfg or _settings()
-    return reduce_case_record(
+    return reduced(
         [str(path)],
         case=path.name,
         file=path.name,
@@ -240,7 +240,7 @@ def test_lift_out_of_the_plane_of_a_2d_case_is_negligible():
     cfg = _settings(lift_at_zero_alpha=[0, 0, 1])
     settings = dataclasses.replace(cfg.reduction, half_domain=False)
     with pytest.raises(ReductionError, match=r"is 6\.7\d+ N \(negligible\)") as caught:
-        reduce_case_record(
+        reduced(
             [str(AIRFOIL)],
             case="airfoil",
             file="airfoil",

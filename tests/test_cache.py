@@ -14,13 +14,11 @@ from pathlib import Path
 
 import pytest
 import yaml
-from hypothesis import given
-from hypothesis import strategies as st
 
 from conftest import ROOT, copy_workflow, snakemake
 from tvcaero.config import load_settings
-from tvcaero.files import dumps_json, sha256
-from tvcaero.steps import join_records, reduce_cases_step
+from tvcaero.files import sha256
+from tvcaero.steps import reduce_cases_step
 from tvcaero.units import UnitCache, to_si
 
 SHIPPED = yaml.safe_load((ROOT / "config.yaml").read_text())
@@ -57,6 +55,7 @@ def _reduce(inputs: dict, output: Path, cache: Path) -> str:
     reduce_cases_step(
         inputs["cases"],
         str(output),
+        str(output.with_name("histories.json")),
         settings=inputs["settings"],
         cache=str(cache),
     )
@@ -297,38 +296,6 @@ def test_dry_run_writes_nothing(tmp_path, run_copy, args):
 
 
 # --- joining cached record texts ----------------------------------------------------------------
-
-_JSON_VALUES = st.recursive(
-    st.none()
-    | st.booleans()
-    | st.integers()
-    | st.floats(allow_nan=False, allow_infinity=False)
-    | st.text(),
-    lambda inner: st.lists(inner, max_size=3) | st.dictionaries(st.text(), inner, max_size=3),
-    max_leaves=8,
-)
-
-
-@given(
-    st.lists(
-        st.tuples(
-            st.fixed_dictionaries({"case": st.text(), "file": st.text()}),
-            st.dictionaries(
-                st.text().filter(lambda k: k not in ("case", "file")), _JSON_VALUES, max_size=4
-            ),
-        ),
-        max_size=4,
-    )
-)
-def test_joined_records_are_the_json_list_of_the_records(records):
-    """Any records, each given as its names and the compact JSON text of the rest (also of no
-    rest: before, an empty rest gave '{"case":…,},', not JSON), join to the text that
-    dumps_json writes of their list, which json.loads reads back as that list."""
-    texts = [(names, dumps_json(rest, compact=True).rstrip("\n")) for names, rest in records]
-    whole = [names | rest for names, rest in records]
-    joined = join_records(texts)
-    assert json.loads(joined) == whole
-    assert joined == dumps_json(whole, compact=True)
 
 
 def test_cache_key_follows_paths_within_the_case_not_where_the_case_is(tmp_path):

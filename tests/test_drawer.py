@@ -17,6 +17,7 @@ from conftest import ROOT
 from tvcaero import figures
 from tvcaero.outputs import FIGURE_FORMATS
 from tvcaero.tables import CASE_COLUMNS
+from tvcaero.view import FittedView
 
 _DRAW_FORKED = """
 import json, sys
@@ -24,12 +25,13 @@ from pathlib import Path
 import pandas as pd
 from tvcaero.drawer import figure_drawer
 from tvcaero.tables import CASE_COLUMNS
+from tvcaero.view import FittedView
 fits = Path(sys.argv[1])
 document = json.loads((fits / "coefficients.json").read_text())
 cases = pd.read_csv(fits / "cases.csv").rename(columns={v: k for k, v in CASE_COLUMNS.items()})
 with figure_drawer(2) as drawer:
     assert drawer.pool is not None
-    written = drawer.draw(document, cases, {}, sys.argv[2], sys.argv[3])
+    written = drawer.draw(FittedView.of(document), cases, {}, sys.argv[2], sys.argv[3])
 assert "matplotlib" not in sys.modules, "the drawer's parent imported matplotlib"
 print("\\n".join(str(path) for path in written))
 """
@@ -52,7 +54,7 @@ def test_forked_drawer_writes_the_bytes_of_one_process_and_keeps_matplotlib_out(
     cases = pd.read_csv(ROOT / "fits" / "cases.csv").rename(
         columns={v: k for k, v in CASE_COLUMNS.items()}
     )
-    alone = figures.write_figures(document, cases, {}, tmp_path / "alone", style)
+    alone = figures.write_figures(FittedView.of(document), cases, {}, tmp_path / "alone", style)
     assert [Path(p).name for p in forked] == [p.name for p in alone]
     assert len(alone) == 4 * len(FIGURE_FORMATS)
     for drawn, reference in zip(forked, alone, strict=True):

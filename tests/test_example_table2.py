@@ -23,8 +23,9 @@ import yaml
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from conftest import ROOT, fit_settings
+from conftest import ROOT, reduced
 from tvcaero import figures
+from tvcaero.caserecord import CaseRecord
 from tvcaero.config import load_settings
 from tvcaero.document import example_data_block
 from tvcaero.errors import FluentParseError
@@ -33,7 +34,8 @@ from tvcaero.fitting import fit_coefficient
 from tvcaero.readers import read_case
 from tvcaero.readers.fluent_reports import is_report_file, parse_report_file
 from tvcaero.readers.fluent_tables import parse_blocks
-from tvcaero.steps import fit_step, reduce_case_record
+from tvcaero.steps import fit_step
+from tvcaero.view import FittedView
 
 #: Paper Table 2, typed from the paper, and the unit of the last digit it prints of each.
 PAPER = {
@@ -119,7 +121,7 @@ def _records(form: str) -> list[dict]:
                 "gas_constant": fs.gas_constant,
             }
             records.append(
-                reduce_case_record(
+                reduced(
                     exports,
                     case=row["file"],
                     file=row["file"],
@@ -226,9 +228,9 @@ def fitted(tmp_path_factory) -> dict[str, Path]:
         "table_tex": directory / "regression_table.tex",
     }
     model_, frame, _ = fit_step(
-        _records("tables"),
-        **{k: str(v) for k, v in outputs.items()},
-        **fit_settings(config),
+        [CaseRecord.from_json(r) for r in _records("tables")],
+        {k: str(v) for k, v in outputs.items()},
+        config.products,
     )
     return {**outputs, "document": model_.document, "frame": frame}
 
@@ -386,7 +388,7 @@ def test_legends_say_reconstructed_cfd_for_the_example(fitted, reconstructed):
         "fig8_lift_moment_surfaces": "{} at or above the model",
     }
     label = "reconstructed CFD" if reconstructed else "CFD"
-    drawn = {d.name: d for d in figures.drawings(document, fitted["frame"], {})}
+    drawn = {d.name: d for d in figures.drawings(FittedView.of(document), fitted["frame"], {})}
     for name, text in expected.items():
         figure = drawn[name].draw()
         try:

@@ -18,6 +18,7 @@ from tvcaero.fitting import evaluate
 from tvcaero.models import MODELS
 from tvcaero.outputs import FIGURES
 from tvcaero.tables import CASE_COLUMNS
+from tvcaero.view import FittedView
 
 DATA_FIGURES = [n for n in FIGURES if n.startswith("fig")]
 
@@ -39,7 +40,7 @@ def test_figures_drawn_in_parallel_are_byte_identical_to_drawn_in_one_process(tm
             assert (pool is None) == (processes == 1)
             written.append(
                 figures.write_figures(
-                    document, cases, histories, tmp_path / str(processes), pool=pool
+                    FittedView.of(document), cases, histories, tmp_path / str(processes), pool=pool
                 )
             )
     one, two = written
@@ -54,16 +55,17 @@ def test_no_convergence_figure_when_no_case_has_histories(tmp_path):
     """Cases from force tables only: Figures 5–8 are drawn and no convergence figure (it was an
     empty figure saying "no report-file histories"); one case with histories brings it back."""
     document, cases = _published_inputs()
-    assert [d.name for d in figures.drawings(document, cases, {})] == DATA_FIGURES
-    assert [d.name for d in figures.drawings(document, cases, {c: {} for c in cases["case"]})] == (
-        DATA_FIGURES
-    )
-    written = figures.write_figures(document, cases, {}, tmp_path)
+    assert [d.name for d in figures.drawings(FittedView.of(document), cases, {})] == DATA_FIGURES
+    assert [
+        d.name
+        for d in figures.drawings(FittedView.of(document), cases, {c: {} for c in cases["case"]})
+    ] == (DATA_FIGURES)
+    written = figures.write_figures(FittedView.of(document), cases, {}, tmp_path)
     expected = [f"{name}.{ext}" for name in DATA_FIGURES for ext in ("png", "pdf")]
     assert [p.name for p in written] == expected
     assert sorted(p.name for p in tmp_path.iterdir()) == sorted(expected)
     with_history = {"alpha5_mach0.5": {"lift": _history(1e-3)}}
-    assert figures.drawings(document, cases, with_history)[-1].name == "convergence"
+    assert figures.drawings(FittedView.of(document), cases, with_history)[-1].name == "convergence"
 
 
 def _history(drift: float) -> dict:
@@ -102,7 +104,9 @@ def _with_added(cases: pd.DataFrame, column: str, value: float, scale: float) ->
 def _drawn(document, cases, name: str) -> plt.Figure:
     """Figure `name` drawn with the pipeline's style and laid out."""
     with plt.style.context(figures.STYLE):
-        (drawing,) = (d for d in figures.drawings(document, cases, {}) if d.name == name)
+        (drawing,) = (
+            d for d in figures.drawings(FittedView.of(document), cases, {}) if d.name == name
+        )
         figure = drawing.draw()
         figure.draw_without_rendering()
     return figure
@@ -151,7 +155,7 @@ def test_a_series_keeps_its_colour_and_marker_when_another_is_added(name, column
     """Colour and marker follow the value, not the rank among the values present (adding a
     Mach moved every shape of Fig 7), and every series present has its own pair."""
     document, cases = _published_inputs()
-    label = f"{figures.data_label(document)}, {label}"
+    label = f"{FittedView.of(document).data_label}, {label}"
     looks = []
     for frame in (cases, _with_added(cases, column, added, 1.0)):
         figure = _drawn(document, frame, name)
@@ -197,7 +201,7 @@ def test_pdfs_embed_truetype_fonts_not_type3(tmp_path):
     searchable; none is a Type 3 font of glyph drawings (issue 10)."""
     document, cases = _published_inputs()
     with figures.figure_pool(2) as pool:
-        figures.write_figures(document, cases, {}, tmp_path, pool=pool)
+        figures.write_figures(FittedView.of(document), cases, {}, tmp_path, pool=pool)
     for path in sorted(tmp_path.glob("*.pdf")):
         pdf = path.read_bytes()
         fonts = re.findall(rb"/Type /Font\b.*?/Subtype /(\w+)", pdf, flags=re.S)

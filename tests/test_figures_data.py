@@ -17,6 +17,7 @@ import pytest
 from test_lookup_values import model_of
 
 from tvcaero import figures
+from tvcaero.view import FittedView
 
 
 def _drawn_figures(run: Path, directory: Path, monkeypatch) -> dict[tuple[str, str], plt.Figure]:
@@ -31,7 +32,7 @@ def _drawn_figures(run: Path, directory: Path, monkeypatch) -> dict[tuple[str, s
             saved.append(figure)
 
     monkeypatch.setattr(matplotlib.figure.Figure, "savefig", keep)
-    figures.write_figures(document, records, {}, directory)
+    figures.write_figures(FittedView.of(document), records, {}, directory)
     return {
         (f.axes[0].get_xlabel(), f.axes[0].get_ylabel()): f
         for f in saved

@@ -15,11 +15,10 @@ import threading
 import pytest
 import yaml
 
-from conftest import ROOT, copy_workflow, snakemake
+from conftest import ROOT, copy_workflow, reduced, snakemake
 from tvcaero.config import load_settings
 from tvcaero.errors import ManifestError, TvcaeroError
 from tvcaero.manifest import case_id, read_manifest
-from tvcaero.steps import reduce_case_record
 
 EXPORT = ROOT / "cfd_exports" / "alpha0_mach0.2.frp"
 REPORT_CASE = ROOT / "cfd_exports" / "report_files" / "alpha0_mach0.4"
@@ -314,7 +313,7 @@ def _reduce_folder(folder, settings):
     (case,) = read_manifest(
         _manifest(folder.parent, f"file,alpha_deg,mach\n{folder.name},0,0.4\n", ())
     )
-    return reduce_case_record(
+    return reduced(
         [str(p) for p in case.exports],
         case=case.id,
         file=case.file,

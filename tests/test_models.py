@@ -16,7 +16,7 @@ import math
 import numpy as np
 import pytest
 
-from conftest import ROOT, fit_settings
+from conftest import ROOT
 from tvcaero import expression
 from tvcaero.config import load_settings
 from tvcaero.configfile import read_config
@@ -286,6 +286,7 @@ def test_custom_expression_round_trips_config_fit_json_evaluator(finished_run, t
     """The paper's Eq 3 written as a user expression with other names: the fit (asteval via
     lmfit's ExpressionModel) finds the paper fit's A, B; coefficients.json names it custom
     with its formula; AeroModel evaluates it as the hand formula, floats and arrays."""
+    from tvcaero.caserecord import read_records
     from tvcaero.steps import fit_step
 
     text = "k*alpha/(c + sqrt(1 - mach**2))"
@@ -296,18 +297,17 @@ def test_custom_expression_round_trips_config_fit_json_evaluator(finished_run, t
         name: str(tmp_path / f"{name}.out")
         for name in ("coefficients", "cases", "table_csv", "table_md", "table_tex")
     }
-    records = json.loads((finished_run / "build" / "cases.json").read_text())
-    evaluator, _, comparison = fit_step(
-        records,
-        **outputs,
-        **fit_settings(settings),
-    )
+    records = read_records(finished_run / "build" / "cases.json")
+    evaluator, _, comparison = fit_step(records, outputs, settings.products)
     document = json.loads((tmp_path / "coefficients.out").read_text())
     cl = document["coefficients"]["CL"]
     assert (cl["model"], cl["formula"], cl["symmetry"]) == ("custom", text, "odd in alpha")
     assert document["coefficients"]["CD"]["model"] == "quadratic"
     paper = fit_coefficient(
-        "CL", *(np.array([r[key] for r in records]) for key in ("alpha_deg", "mach", "CL"))
+        "CL",
+        np.array([r.state.alpha_deg for r in records]),
+        np.array([r.state.mach for r in records]),
+        np.array([r.loads.CL for r in records]),
     )
     # The comparison has the paper candidate: its own row, or the custom row's twin when other
     # library versions end the two fits within the merge tolerance.

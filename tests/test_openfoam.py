@@ -12,6 +12,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from conftest import reduced
 from tvcaero.config import (
     ConvergencePolicy,
     Frame,
@@ -444,7 +445,6 @@ def test_openfoam_form_of_the_example_equals_the_force_tables(tmp_path):
     from tvcaero.config import load_settings
     from tvcaero.example import example_cases, half_model_tables
     from tvcaero.example_openfoam import write_openfoam_example
-    from tvcaero.steps import reduce_case_record
 
     shipped = yaml.safe_load((ROOT / "config.yaml").read_text())
     folder = tmp_path / "openfoam"
@@ -471,10 +471,8 @@ def test_openfoam_form_of_the_example_equals_the_force_tables(tmp_path):
         }
         frp = tmp_path / example.file
         frp.write_text(half_model_tables(example))
-        expected = reduce_case_record(
-            [str(frp)], case="t", file="t", state=state, settings=tables.reduction
-        )
-        got = reduce_case_record(
+        expected = reduced([str(frp)], case="t", file="t", state=state, settings=tables.reduction)
+        got = reduced(
             [str(p) for p in case.exports],
             case="o",
             file="o",

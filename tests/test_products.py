@@ -9,22 +9,14 @@ from pathlib import Path
 
 import pandas as pd
 
-from conftest import ROOT, fit_settings
+from conftest import ROOT
 from tvcaero import document, model
 from tvcaero.config import load_settings
 from tvcaero.configfile import read_config
 from tvcaero.files import package_data
 from tvcaero.manifest import case_entries, read_manifest
-from tvcaero.outputs import TABLE_FILES
+from tvcaero.outputs import FIT_FILES, TABLE_FILES
 from tvcaero.steps import products_step
-
-FIT_FILES = {
-    "coefficients": "coefficients.json",
-    "cases": "cases.csv",
-    "table_csv": "regression_table.csv",
-    "table_md": "regression_table.md",
-    "table_tex": "regression_table.tex",
-}
 
 
 def test_products_validate_once_read_nothing_back_and_equal_the_run(
@@ -55,13 +47,12 @@ def test_products_validate_once_read_nothing_back_and_equal_the_run(
         cases,
         str(package_data("tvcaero.mplstyle")),
         records=str(tmp_path / "cases.json"),
-        reduction=settings.reduction,
+        histories=str(tmp_path / "histories.json"),
         cache=str(tmp_path / "cache"),
         fit_outputs={key: str(tmp_path / name) for key, name in FIT_FILES.items()},
         figures=str(tmp_path / "figures"),
         tables=str(tmp_path / "tables"),
-        grid=settings.tables,
-        **fit_settings(settings),
+        settings=settings.products,
         processes=2,
     )
     records = (finished_run / "build" / "cases.json").read_bytes()
@@ -73,5 +64,10 @@ def test_products_validate_once_read_nothing_back_and_equal_the_run(
     for name in names:
         assert (tmp_path / name).read_bytes() == (published / name).read_bytes(), name
     produced = {p.relative_to(tmp_path).as_posix() for p in tmp_path.rglob("*") if p.is_file()}
-    assert produced - {p for p in produced if p.startswith("cache/")} == {*names, "cases.json"}
+    assert produced - {p for p in produced if p.startswith("cache/")} == {
+        *names,
+        "cases.json",
+        "histories.json",
+    }
     assert not any(Path(n).stem == "convergence" for n in names)  # no histories here
+    assert (tmp_path / "histories.json").read_text() == "{}\n"

@@ -19,7 +19,8 @@ import pandas as pd
 import pytest
 from scipy.optimize import curve_fit
 
-from conftest import ROOT, committed_bytes, fit_settings, snakemake
+from conftest import ROOT, committed_bytes, snakemake
+from tvcaero.caserecord import CaseRecord
 from tvcaero.config import load_settings
 from tvcaero.configfile import read_config
 from tvcaero.errors import ConfigError, FitError, ManifestError
@@ -325,11 +326,7 @@ def test_a_failed_gate_writes_nothing(finished_run, tmp_path):
     outputs = {k: str(tmp_path / "out" / k) for k in ("coefficients", "cases", "table_csv")}
     outputs |= {k: str(tmp_path / "out" / k) for k in ("table_md", "table_tex")}
     with pytest.raises(FitError, match=rf"CM: the fit .*\n    {re.escape(OUTLIER)} "):
-        fit_step(
-            records,
-            **outputs,
-            **fit_settings(settings),
-        )
+        fit_step([CaseRecord.from_json(r) for r in records], outputs, settings.products)
     assert not (tmp_path / "out").exists()
 
 

@@ -20,7 +20,7 @@ import numpy as np
 import pytest
 import yaml
 
-from conftest import ROOT
+from conftest import ROOT, reduced
 from tvcaero.config import (
     ConvergencePolicy,
     FluentReference,
@@ -33,7 +33,6 @@ from tvcaero.config import (
 from tvcaero.errors import ConfigError, ConvergenceError, ReductionError
 from tvcaero.params import from_plain
 from tvcaero.readers.fluent_format import format_report_file
-from tvcaero.steps import reduce_case_record
 
 DATA = Path(__file__).parent / "data" / "fluent-samples"
 TRN_2022 = DATA / "transcript-excerpt-fluent2022R2-adipatel28-airfoil-forces.txt"
@@ -109,9 +108,7 @@ def _reduce(exports, settings, *, tmp_path, state=STATE, reduction=REDUCTION, ca
             frame=from_plain(Frame, reduction["frame"]),
             reference=from_plain(Reference, reduction["reference"]),
         )
-    return reduce_case_record(
-        [str(p) for p in exports], case=case, file=case, state=state, settings=settings
-    )
+    return reduced([str(p) for p in exports], case=case, file=case, state=state, settings=settings)
 
 
 def _steady_case(tmp_path, drag=40.0, lift=20.0, pitch=-3.0, n=300, extra=()):

@@ -20,7 +20,7 @@ import yaml
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from conftest import ROOT
+from conftest import ROOT, reduced
 from tvcaero.config import load_settings
 from tvcaero.errors import ManifestError, ReductionError, SU2ParseError
 from tvcaero.example import example_cases
@@ -29,7 +29,6 @@ from tvcaero.manifest import read_manifest
 from tvcaero.readers import reader_of, su2
 from tvcaero.readers.su2_config import parse_config
 from tvcaero.readers.su2_format import format_history
-from tvcaero.steps import reduce_case_record
 
 DATA = Path(__file__).parent / "data" / "cfd-samples"
 V8 = DATA / "su2-v8.3.0-nwyawka-history-TRIMMED.csv"
@@ -143,7 +142,7 @@ def test_genuine_2d_case_reduces_to_su2s_own_coefficients(tmp_path):
     as the config's reference: C_L, C_D, C_M are the means of the file's CL, CD, CMz over the
     last 20 rows (read with the csv module), to SU2's 10 printed digits. The body-axis
     columns are used, so this also checks SU2's wind-axis definitions on a genuine file."""
-    record = reduce_case_record(
+    record = reduced(
         _case(tmp_path), case="c", file="c", state=_state(2.79, 0.734), settings=_settings()
     )
     names, rows = _csv_rows(V7)
@@ -170,7 +169,7 @@ def test_wind_axis_columns_are_used_when_the_body_axis_ones_are_missing(tmp_path
 
     settings_2d = _settings(length="0.142 m")
     state = _state(3.0, 0.075)
-    wind = reduce_case_record(
+    wind = reduced(
         _case(tmp_path, V8, V8_CFG, drop_body), case="c", file="c", state=state,
         settings=settings_2d,
     )  # fmt: skip
@@ -196,17 +195,13 @@ def test_a_truncated_row_is_named(tmp_path):
     with pytest.raises(
         SU2ParseError, match=r"history\.csv, line 81: the row has 11 values, the header names 12"
     ):
-        reduce_case_record(
-            files, case="c", file="c", state=_state(2.79, 0.734), settings=_settings()
-        )
+        reduced(files, case="c", file="c", state=_state(2.79, 0.734), settings=_settings())
 
 
 def test_a_cfg_without_ref_area_is_refused(tmp_path):
     files = _case(tmp_path, cfg_edit=lambda t: t.replace("REF_AREA= 1.0", "% REF_AREA removed"))
     with pytest.raises(SU2ParseError, match=r"run\.cfg: the SU2 config does not set REF_AREA"):
-        reduce_case_record(
-            files, case="c", file="c", state=_state(2.79, 0.734), settings=_settings()
-        )
+        reduced(files, case="c", file="c", state=_state(2.79, 0.734), settings=_settings())
 
 
 def test_missing_columns_are_listed(tmp_path):
@@ -223,7 +218,7 @@ def test_missing_columns_are_listed(tmp_path):
     with pytest.raises(
         SU2ParseError, match=r"history\.csv, line 1: .*lacks \['CFx', 'CFy', 'CL'\]"
     ):
-        reduce_case_record(
+        reduced(
             _case(tmp_path, edit=only_cd), case="c", file="c", state=_state(2.79, 0.734),
             settings=_settings(),
         )  # fmt: skip
@@ -246,7 +241,7 @@ _STATE_MESSAGES = [
 @pytest.mark.parametrize(("state", "message"), _STATE_MESSAGES)
 def test_a_manifest_state_other_than_the_cfgs_is_refused(tmp_path, state, message):
     with pytest.raises(ReductionError, match=message):
-        reduce_case_record(_case(tmp_path), case="c", file="c", state=state, settings=_settings())
+        reduced(_case(tmp_path), case="c", file="c", state=state, settings=_settings())
 
 
 def test_a_frame_that_is_not_su2s_is_refused(tmp_path):
@@ -254,7 +249,7 @@ def test_a_frame_that_is_not_su2s_is_refused(tmp_path):
     config["exports"]["frame"]["freestream_at_zero_alpha"] = [-1, 0, 0]
     config["geometry"]["nose_tip"] = ["2 m", "0 m", "0 m"]  # the CG stays aft of the nose
     with pytest.raises(SU2ParseError, match=r"is not SU2's"):
-        reduce_case_record(
+        reduced(
             _case(tmp_path), case="c", file="c", state=_state(2.79, 0.734),
             settings=load_settings(config).reduction,
         )  # fmt: skip
@@ -330,12 +325,12 @@ def test_su2_form_of_the_example_gives_the_force_table_coefficients(tmp_path):
     assert len(rows) == len(by_state) == 18
     for row in rows:
         state = _state(row.alpha_deg, row.mach)
-        su2_record = reduce_case_record(
+        su2_record = reduced(
             [str(p) for p in row.exports], case="s", file="s", state=state,
             settings=settings_.reduction,
         )  # fmt: skip
         frp = ROOT / "cfd_exports" / by_state[(row.alpha_deg, row.mach)].file
-        table_record = reduce_case_record(
+        table_record = reduced(
             [str(frp)], case="t", file="t", state=state, settings=settings_.reduction
         )
         for name in ("CL", "CD", "CM"):

@@ -19,6 +19,7 @@ from tvcaero.document import coefficients_document, validate_coefficients
 from tvcaero.fitting import FitResult
 from tvcaero.models import MODELS
 from tvcaero.uncertainty import Ensemble
+from tvcaero.view import FittedCoefficient, FittedView
 
 VALUES = {
     "CL": {"A": 0.335921234, "B": 2.750949},  # → 0.33592, 2.7509
@@ -109,7 +110,7 @@ def document():
 
 def test_regression_rows(document):
     """Rows A, B, C, D, MRE, max RE, points; "-" where a model has no such term."""
-    assert tables.regression_rows(document) == ROWS
+    assert tables.regression_rows(FittedView.of(document)) == ROWS
 
 
 def test_csv(document):
@@ -124,12 +125,12 @@ def test_csv(document):
         "Max. RE (%),1.423,2.180,1.416\n"
         "Points in MRE,12,18,12\n"
     )
-    assert tables.to_csv(document) == expected
+    assert tables.to_csv(FittedView.of(document)) == expected
 
 
 def test_markdown(document):
     """Markdown: a pipe table, right-aligned numbers, then the note on what the MRE leaves out."""
-    lines = tables.to_markdown(document).splitlines()
+    lines = tables.to_markdown(FittedView.of(document)).splitlines()
     assert lines[:9] == [
         "| Coefficient | C_L | C_D | C_M |",
         "| --- | ---: | ---: | ---: |",
@@ -150,7 +151,7 @@ def test_markdown(document):
 
 def test_latex(document):
     """LaTeX: a tabular with $C_L$ … headers, rows ending in \\\\, % escaped in labels and note."""
-    text = tables.to_latex(document)
+    text = tables.to_latex(FittedView.of(document))
     lines = text.splitlines()
     assert lines[:7] == [
         r"\begin{table}[htbp]",
@@ -179,23 +180,21 @@ def test_latex(document):
 
 def test_table2_values_print_as_in_the_paper():
     """Parameters with 5 significant digits print as Table 2 does (0.33592, 2.7509, …)."""
-    doc = {
-        "coefficients": {
-            name: {
-                "parameters": {p: {"value": v} for p, v in values.items()},
-                "mre_percent": 0.0,
-                "max_relative_error_percent": 0.0,
-                "n_error_points": 1,
-                "error_excludes": None,
-            }
+    view = FittedView(
+        coefficients={
+            name: FittedCoefficient(name, "paper", values, None, None, 0.0, 0.0, 1, None)
             for name, values in {
                 "CL": {"A": 0.33592, "B": 2.7509},
                 "CD": {"A": 0.01383, "B": 0.14023},
                 "CM": {"A": 0.21441, "B": 0.57737, "D": -0.03344},
             }.items()
-        }
-    }
-    rows = dict(tables.regression_rows(doc))
+        },
+        mach_range=(0.2, 0.7),
+        alpha_range=(0.0, 5.0),
+        max_relative_drift=0.005,
+        reconstructed=False,
+    )
+    rows = dict(tables.regression_rows(view))
     assert rows["A"] == ["0.33592", "0.01383", "0.21441"]
     assert rows["B"] == ["2.7509", "0.14023", "0.57737"]
     assert rows["C"] == ["-", "-", "-"]  # a parameter missing from the document prints "-"

@@ -38,6 +38,7 @@ from tvcaero.uncertainty import (
     evaluate_many,
     refit_many,
 )
+from tvcaero.view import FittedCoefficient
 
 ALPHA = np.repeat([0.0, 2.5, 5.0], 6)
 MACH = np.tile([0.2, 0.3, 0.4, 0.5, 0.6, 0.7], 3)
@@ -441,13 +442,21 @@ def _prediction(fit):
     return Prediction(fit.relative_scatter, fit.scatter_dof, t_95, 0.0, 5.0, 0.2, 0.7)
 
 
+def _fitted(fit, sets) -> FittedCoefficient:
+    """The fit as the figures read it from a coefficients document."""
+    return FittedCoefficient(
+        fit.name, "paper", fit.values, sets, _prediction(fit), fit.mre_percent,
+        fit.max_relative_error_percent, fit.n_error_points, fit.error_excludes,
+    )  # fmt: skip
+
+
 def test_figure5_band_is_the_fitted_curve_plus_t_ensemble_spreads():
     """Fig 5's darker shading at each α is Eq 3 typed here ± t_95 (on the fit's 10 degrees of
     freedom) times the standard deviation of the ensemble rows' curves, at each of the 200 Mach
     numbers of the curve; the lighter one, drawn first, is the prediction band."""
     fit = fit_coefficient("CL", ALPHA, MACH, noisy("CL"))
     sets = fit.ensemble.values
-    fitted = figures.Fitted("paper", fit.values, sets, _prediction(fit))
+    fitted = _fitted(fit, sets)
     figure = figures._versus_mach("CL", fitted, _cases("CL", noisy("CL")), (0.2, 0.7), "CFD")
     mach = np.linspace(0.2, 0.7, 200)
     bands = figure.axes[0].collections
@@ -471,7 +480,7 @@ def test_figure7_band_is_the_fitted_curve_plus_t_ensemble_spreads():
     C_D ensemble's curves at each α."""
     fit = fit_coefficient("CD", ALPHA, MACH, noisy("CD"))
     sets = fit.ensemble.values
-    fitted = figures.Fitted("paper", fit.values, sets, _prediction(fit))
+    fitted = _fitted(fit, sets)
     figure = figures._drag_versus_alpha(fitted, _cases("CD", noisy("CD")), (0.0, 5.0), "CFD")
     alpha = np.linspace(0.0, 5.0, 100)
     _, collection = figure.axes[0].collections

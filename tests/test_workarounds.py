@@ -5,8 +5,7 @@ relies on changes, before the workaround silently stops working or starts doing 
 Premises checked elsewhere: Snakemake's exit timer (test_snakemake_timer.py), the frozen objects
 at exit (test_exitgc.py), the PDF fonts' layout tables (test_pdffonts.py), the forked drawer
 (test_drawer.py), Fluent's SI labels read without pint (test_fluent.py), the atomic exchange of
-fits/ (test_publish.py), the JSON splice's output equal to the json module's
-(test_cache.py::test_joined_records_are_the_json_list_of_the_records).
+fits/ (test_publish.py).
 """
 
 from __future__ import annotations
@@ -20,12 +19,9 @@ from pathlib import Path
 
 import pytest
 import yaml
-from hypothesis import given
-from hypothesis import strategies as st
 
 from conftest import ROOT, copy_workflow, snakemake
 from tvcaero.configfile import read_config
-from tvcaero.files import dumps_json
 
 # --- run: jobs in Snakemake's own process (the premise of issue 20's rules in threads) ---
 
@@ -127,42 +123,6 @@ def test_importing_the_package_and_the_publish_step_loads_neither_numpy_nor_meta
     assert not _modules_after("import tvcaero.publish") & heavy
     assert "numpy" in _modules_after("from tvcaero import AeroModel")
     assert "importlib.metadata" in _modules_after("import tvcaero; tvcaero.__version__")
-
-
-# --- the JSON splice (tvcaero.steps.join_records) ---
-
-_SCALARS = (
-    st.none()
-    | st.booleans()
-    | st.integers()
-    | st.floats(allow_nan=False, allow_infinity=False)
-    | st.text()
-)
-_VALUES = st.recursive(
-    _SCALARS,
-    lambda inner: st.lists(inner, max_size=3) | st.dictionaries(st.text(), inner, max_size=3),
-    max_leaves=8,
-)
-
-
-@given(
-    st.dictionaries(st.text(), _VALUES, max_size=4),
-    st.dictionaries(st.text(), _VALUES, max_size=4),
-)
-def test_compact_json_of_two_objects_splices_into_the_json_of_their_union(first, second):
-    """The json module writes a compact object as ``{`` + its members in insertion order, joined
-    by ``,``, + ``}``, and a list as ``[`` + items joined by ``,`` + ``]``: so the text of the
-    union of two objects with distinct keys is the first's text without its ``}``, a comma and
-    the second's without its ``{``, which is how join_records splices the cached records
-    without decoding them."""
-    second = {k: v for k, v in second.items() if k not in first}
-
-    def text(value) -> str:
-        return dumps_json(value, compact=True).removesuffix("\n")
-
-    spliced = text(first)[:-1] + ("," if first and second else "") + text(second)[1:]
-    assert spliced == text(first | second)
-    assert "[" + ",".join([text(first), text(second)]) + "]" == text([first, second])
 
 
 # --- the failure printer: it reads Snakemake's run log (tvcaero.failures) ---

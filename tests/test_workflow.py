@@ -14,6 +14,7 @@ import struct
 from decimal import Decimal
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 import pytest
 
@@ -435,6 +436,25 @@ def test_report_file_run_publishes_convergence_statistics(report_files_run):
     assert convergence["largest_drift"] == pytest.approx(cases["max_drift"].max(), rel=1e-12)
     figure = directory / "fits/figures/convergence.png"
     assert figure.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_report_file_run_keeps_histories_apart_from_the_records(report_files_run):
+    """build/cases.json holds each quantity's window statistics without its history;
+    build/histories.json holds the 200-sample window of every quantity of the 18 cases, whose
+    mean, first and last are those of the record (computed again here from the samples)."""
+    from tvcaero.caserecord import read_records
+
+    records = read_records(report_files_run / "build/cases.json")
+    histories = json.loads((report_files_run / "build/histories.json").read_text())
+    assert sorted(histories) == sorted(r.case for r in records) and len(records) == 18
+    assert "history" not in (report_files_run / "build/cases.json").read_text()
+    for record in records:
+        assert sorted(record.convergence) == sorted(REPORT_QUANTITIES)
+        for name, summary in record.convergence.items():
+            stats = histories[record.case][name]
+            assert len(stats["history"]) == summary.samples == 200
+            assert np.mean(stats["history"]) == pytest.approx(summary.mean, rel=1e-12)
+            assert (stats["first"], stats["last"]) == (summary.first, summary.last)
 
 
 def test_drifting_history_stops_the_run_and_warn_keeps_it_flagged(report_files_run, tmp_path):

@@ -11,7 +11,7 @@ try:
     from tvcaero.units import UnitCache
     from tvcaero.snakemake_timer import release_exit_timer
     from tvcaero.exitgc import leave_objects_to_exit
-    from tvcaero.outputs import COMPARISON_CSV, COMPARISON_MD, TABLE_FILES
+    from tvcaero.outputs import FIT_FILES, TABLE_FILES
     from tvcaero.params import to_plain
 except ModuleNotFoundError as missing:
     raise WorkflowError(
@@ -54,6 +54,27 @@ with stop_on_bad_input():  # a bad config or manifest: its message, last, no tra
 
 # Each case's manifest entry, its files and its state: what the products job reduces.
 CASE_PARAMS = case_entries(CASES.values(), SETTINGS.freestream)
+
+
+#: The fit's files that are items of the report (``snakemake --report``), with their captions.
+REPORT_ITEMS = {
+    "coefficients": ("../report/coefficients.rst", "Coefficients"),
+    "cases": ("../report/cases.rst", "Coefficients"),
+    "table_csv": ("../report/regression_table.rst", "Regression table"),
+}
+
+
+def fit_outputs(folder):
+    """The products rule's output of each fit file (tvcaero.outputs.FIT_FILES) in `folder`, the
+    report's items marked as such."""
+    outputs = {}
+    for name, file in FIT_FILES.items():
+        path = f"{folder}/{file}"
+        if name in REPORT_ITEMS:
+            caption, category = REPORT_ITEMS[name]
+            path = report(path, caption=caption, category=category)
+        outputs[name] = path
+    return outputs
 
 
 def products_memory_mb(wildcards, input):

@@ -13,23 +13,11 @@ rule products:
     output:
         # every case's record (loads, coefficients, convergence), as the fit reads them
         records="build/cases.json",
-        # the report's items are these files (fits/ holds copies; publish.smk)
-        coefficients=report(
-            "build/fits/coefficients.json",
-            caption="../report/coefficients.rst",
-            category="Coefficients",
-        ),
-        cases=report("build/fits/cases.csv", caption="../report/cases.rst", category="Coefficients"),
-        table_csv=report(
-            "build/fits/regression_table.csv",
-            caption="../report/regression_table.rst",
-            category="Regression table",
-        ),
-        table_md="build/fits/regression_table.md",
-        table_tex="build/fits/regression_table.tex",
-        # every built-in candidate model against the same cases (tvcaero.fitting.compare_models)
-        comparison_csv=f"build/fits/{COMPARISON_CSV}",
-        comparison_md=f"build/fits/{COMPARISON_MD}",
+        # their report-file histories, which only the convergence figure reads
+        histories="build/histories.json",
+        # the fit's files (tvcaero.outputs.FIT_FILES); the report's items are some of them
+        # (fits/ holds copies; publish.smk)
+        **fit_outputs("build/fits"),
         # every figure as PNG and PDF (tvcaero.outputs.FIGURES); which ones depends on the
         # data (the convergence figure only for cases with report-file histories)
         figures=report(
@@ -50,16 +38,8 @@ rule products:
     params:
         cases=CASE_PARAMS,
         cache=CASE_CACHE,
-        # typed settings as plain data (tvcaero.params), rebuilt by the script
-        reduction=to_plain(SETTINGS.reduction),
-        reference=to_plain(SETTINGS.reference),
-        half_domain=SETTINGS.half_domain,
-        geometry=to_plain(SETTINGS.geometry),
-        damping=to_plain(SETTINGS.damping),
-        convergence=to_plain(SETTINGS.convergence),
-        model=to_plain(SETTINGS.model),
-        fit=to_plain(SETTINGS.fit),  # the quality gates (tvcaero.quality)
-        grid=to_plain(SETTINGS.tables),
+        # the typed settings as plain data (tvcaero.params), rebuilt by the script
+        settings=to_plain(SETTINGS.products),
         tvcaero_version=TVCAERO_VERSION,  # a new release reruns the steps
     script:
         "../scripts/products.py"

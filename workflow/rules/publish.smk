@@ -3,11 +3,12 @@ from tvcaero.publish import forget as forget_publish, publish_targets
 
 # Name in fits/ of each product of rule products (build/fits/x -> x, build/tables/x -> tables/x,
 # the folder build/figures -> figures, published as the files it holds: tvcaero.publish); the
-# case records (build/cases.json) are the fit's input, not a product.
+# case records (build/cases.json) and their histories are the fit's and the figures' input,
+# not products.
 PUBLISHED = {
     str(path).removeprefix("build/fits/").removeprefix("build/"): str(path)
     for path in rules.products.output
-    if path != rules.products.output.records
+    if path not in (rules.products.output.records, rules.products.output.histories)
 }
 
 

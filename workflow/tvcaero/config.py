@@ -236,6 +236,18 @@ class Settings:
             openfoam=self.openfoam,
         )
 
+    @property
+    def products(self) -> ProductSettings:
+        """What the products job takes (its one settings param, :mod:`tvcaero.params`)."""
+        return ProductSettings(
+            reduction=self.reduction,
+            geometry=self.geometry,
+            damping=self.damping,
+            model=self.model,
+            fit=self.fit,
+            tables=self.tables,
+        )
+
 
 # --- the reduction's settings ----------------------------------------------------------------
 
@@ -297,6 +309,20 @@ class ReductionSettings:
     fluent_reference: FluentReference | None
     convergence: ConvergencePolicy
     openfoam: OpenFOAMSettings = OpenFOAMSettings()
+
+
+@dataclass(frozen=True)
+class ProductSettings:
+    """Everything the products job takes from ``config.yaml``: how a case is reduced, the fin
+    geometry and damping options, the models, the fit's settings and quality gates
+    (:mod:`tvcaero.quality`), and the lookup tables' grid."""
+
+    reduction: ReductionSettings
+    geometry: Geometry
+    damping: DampingOptions
+    model: ModelSettings
+    fit: FitSettings
+    tables: TableGrid
 
 
 def validate_config(config: dict[str, Any], at: Where = str) -> None:

@@ -22,12 +22,13 @@ from collections.abc import Iterator
 from concurrent.futures import Executor, ProcessPoolExecutor
 from contextlib import contextmanager
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
     import pandas as pd
 
     from .fitting import Comparison
+    from .view import FittedView
 
 
 class FigureDrawer:
@@ -40,23 +41,23 @@ class FigureDrawer:
 
     def draw(
         self,
-        document: dict[str, Any],
+        view: FittedView,
         cases: pd.DataFrame,
         histories: dict[str, dict[str, dict]],
         directory: str | Path,
         style: str | Path,
         comparison: list[Comparison] | None = None,
     ) -> list[Path]:
-        """The figures of `document`, `cases` and the model `comparison` written into
+        """The figures of the fitted model `view`, `cases` and the model `comparison` written into
         `directory` (their paths)."""
-        arguments = (document, cases, histories, directory, style, self.processes, comparison)
+        arguments = (view, cases, histories, directory, style, self.processes, comparison)
         if self.pool is None:
             return draw_figures(*arguments)
         return self.pool.submit(draw_figures, *arguments).result()
 
 
 def draw_figures(
-    document: dict[str, Any],
+    view: FittedView,
     cases: pd.DataFrame,
     histories: dict[str, dict[str, dict]],
     directory: str | Path,
@@ -69,7 +70,7 @@ def draw_figures(
 
     with figures.figure_pool(processes) as pool:
         return figures.write_figures(
-            document, cases, histories, directory, style, pool, comparison=comparison
+            view, cases, histories, directory, style, pool, comparison=comparison
         )
 
 

@@ -31,10 +31,11 @@ from matplotlib.ticker import MaxNLocator
 
 from .files import package_data, write_atomic
 from .fitting import evaluate
-from .models import CUSTOM, resolve
+from .models import resolve
 from .outputs import FIGURE_FORMATS, FIGURES
 from .pdffonts import layout_tables_dropped
-from .uncertainty import Prediction, band, prediction_band
+from .uncertainty import band, prediction_band
+from .view import FittedCoefficient, FittedView
 
 STYLE = package_data("tvcaero.mplstyle")
 _LABELS = {
@@ -67,37 +68,24 @@ class Drawing:
 
 
 def drawings(
-    document: dict[str, Any],
+    view: FittedView,
     cases: pd.DataFrame,
     histories: dict[str, dict[str, dict]],
     comparison: list | None = None,
 ) -> list[Drawing]:
-    """Figures 5–8 of the coefficients `document` with the `cases` (the case records) as
-    markers, and the convergence figure of `histories` (case → quantity → window statistics)
-    when some case has report-file histories, and with the model `comparison`
-    (:func:`tvcaero.fitting.compare_models` rows, cases in the order of `cases`) its figure of
-    leave-one-out errors, in :data:`~tvcaero.outputs.FIGURES` order."""
-    params = {
-        n: {p: v["value"] for p, v in c["parameters"].items()}
-        for n, c in document["coefficients"].items()
-    }
-    models = {  # the model of each coefficient, as resolve() takes it (picklable text)
-        n: c["formula"] if c.get("model") == CUSTOM else c.get("model", "paper")
-        for n, c in document["coefficients"].items()
-    }
-    sets = {n: _ensemble(resolve(n, models[n]), c) for n, c in document["coefficients"].items()}
-    validity = document["validity"]
-    predictions = {
-        n: Prediction.from_block(c["prediction"], validity) if "prediction" in c else None
-        for n, c in document["coefficients"].items()
-    }
-    fitted = {n: Fitted(models[n], params[n], sets[n], predictions[n]) for n in models}
-    mach_range = (validity["mach"]["min"], validity["mach"]["max"])
-    alpha_range = (validity["alpha_deg"]["min"], validity["alpha_deg"]["max"])
+    """Figures 5–8 of the fitted model (`view`, :class:`tvcaero.view.FittedView`) with the
+    `cases` (the case records) as markers, and the convergence figure of `histories` (case →
+    quantity → window statistics) when some case has report-file histories, and with the model
+    `comparison` (:func:`tvcaero.fitting.compare_models` rows, cases in the order of `cases`)
+    its figure of leave-one-out errors, in :data:`~tvcaero.outputs.FIGURES` order."""
+    fitted = view.coefficients
+    params = {n: c.values for n, c in fitted.items()}
+    models = {n: c.model for n, c in fitted.items()}
+    mach_range, alpha_range = view.mach_range, view.alpha_range
     cases = cases[_CASE_COLUMNS].reset_index(drop=True)
     failed = set(cases.loc[~cases["converged"], "case"])
-    limit = document["provenance"]["convergence"]["max_relative_drift"]
-    data = data_label(document)
+    limit = view.max_relative_drift
+    data = view.data_label
     found = [
         Drawing("fig5_lift_vs_mach", _versus_mach, ("CL", fitted["CL"], cases, mach_range, data)),
         Drawing("fig6_moment_vs_mach", _versus_mach, ("CM", fitted["CM"], cases, mach_range, data)),
@@ -115,37 +103,6 @@ def drawings(
         convergence_drawing(histories, failed, limit),
     ]
     return [drawing for drawing in found if drawing is not None]
-
-
-def data_label(document: dict[str, Any]) -> str:
-    """What the figures call the case points: "reconstructed CFD" when the document's
-    ``provenance.example_data`` says the inputs are marked as reconstructed (the bundled
-    example), so that a copied figure is not mistaken for CFD; else "CFD"."""
-    example = document["provenance"].get("example_data", {})
-    return "reconstructed CFD" if example.get("reconstructed") else "CFD"
-
-
-@dataclass(frozen=True)
-class Fitted:
-    """One fitted coefficient as Figs 5–7 draw it (picklable, for the pool): its model as
-    :func:`tvcaero.models.resolve` takes it, its parameter values and its bootstrap ensemble
-    (rows of parameter sets in the model's order; None for a file before schema 1.3.0)."""
-
-    model: str
-    values: dict[str, float]
-    sets: np.ndarray | None
-    #: The prediction uncertainty of a new CFD case (None for a file before schema 1.4.0).
-    prediction: Prediction | None = None
-
-
-def _ensemble(spec, coefficient: dict[str, Any]) -> np.ndarray | None:
-    """The bootstrap ensemble of a coefficient, columns in the order of its model `spec`'s
-    parameters, or None (a file before schema 1.3.0)."""
-    ensemble = coefficient.get("ensemble")
-    if ensemble is None:
-        return None
-    columns = [ensemble["parameters"].index(p) for p in spec.parameters]
-    return np.asarray(ensemble["values"], float)[:, columns]
 
 
 #: The legend texts of the shaded bands of Figs 5–7: the estimation uncertainty of the curve
@@ -175,7 +132,7 @@ def _shade_band(axes, spec, fitted, x, color: str, **independent) -> list[tuple[
 
 
 def write_figures(
-    document: dict[str, Any],
+    view: FittedView,
     cases: pd.DataFrame,
     histories: dict[str, dict[str, dict]],
     directory: str | Path,
@@ -191,7 +148,7 @@ def write_figures(
     costliest first so that the workers finish together. The bytes written are the same
     either way.
     """
-    todo = drawings(document, cases, histories, comparison)
+    todo = drawings(view, cases, histories, comparison)
     tasks = [(drawing, Path(directory), str(style)) for drawing in todo]
     tasks.sort(key=lambda task: _COSTLIEST_FIRST.index(task[0].name))
     if pool is None:
@@ -283,12 +240,13 @@ def _legend_outside(axes, entries: list[tuple[Any, str]], title: str | None = No
 
 
 def _versus_mach(
-    name: str, fitted: Fitted, cases: pd.DataFrame, mach_range, data: str
+    name: str, fitted: FittedCoefficient, cases: pd.DataFrame, mach_range, data: str
 ) -> plt.Figure:
     """Figs 5 and 6: the model against Mach at every non-zero α of the cases, with the CFD
-    (called `data`, :func:`data_label`) and the 95 % band of the model's ensemble shaded."""
+    (called `data`, :attr:`tvcaero.view.FittedView.data_label`) and the 95 % band of the
+    model's ensemble shaded."""
     figure, axes = plt.subplots()
-    spec = resolve(name, fitted.model)
+    spec = fitted.spec
     mach = np.linspace(*mach_range, 200)
     alphas = _at_most(sorted(a for a in cases["alpha_deg"].unique() if a != 0), 6)
     entries, shaded = [], []
@@ -321,12 +279,14 @@ def _versus_mach(
     return figure
 
 
-def _drag_versus_alpha(fitted: Fitted, cases: pd.DataFrame, alpha_range, data: str) -> plt.Figure:
+def _drag_versus_alpha(
+    fitted: FittedCoefficient, cases: pd.DataFrame, alpha_range, data: str
+) -> plt.Figure:
     """Fig 7: C_D against α, with the CFD (called `data`) at every Mach and the 95 % band of
     the model's ensemble shaded; a model with a Mach term is drawn at the middle of the fitted
     Mach range."""
     figure, axes = plt.subplots()
-    spec = resolve("CD", fitted.model)
+    spec = fitted.spec
     alpha = np.linspace(*alpha_range, 100)
     middle = 0.5 * (cases["mach"].min() + cases["mach"].max())
     at = 0.0 if spec.independent == ("alpha",) else middle

@@ -406,9 +406,14 @@ def symmetry(spec: ModelSpec) -> str:
     return "neither"
 
 
-def spec_of(name: str, block: dict) -> ModelSpec:
-    """The model of coefficient `name` as a coefficients document names it (`block`:
-    ``coefficients/<name>``): its ``model`` key, or for ``custom`` its ``formula``; files
+def choice_of(block: dict) -> str:
+    """The model a coefficients document names (`block`: ``coefficients/<name>``), as
+    :func:`resolve` takes it: its ``model`` key, or for ``custom`` its ``formula``; files
     written before models were named (schema 1.2.0 and older) hold the paper's."""
     model = block.get("model", "paper")
-    return resolve(name, block["formula"] if model == CUSTOM else model)
+    return block["formula"] if model == CUSTOM else model
+
+
+def spec_of(name: str, block: dict) -> ModelSpec:
+    """The model of coefficient `name` as a coefficients document names it (:func:`choice_of`)."""
+    return resolve(name, choice_of(block))

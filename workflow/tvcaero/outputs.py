@@ -15,10 +15,20 @@ FIGURES = (
     "convergence",
 )
 FIGURE_FORMATS = ("png", "pdf")
-#: The model comparison (:func:`tvcaero.fitting.compare_models`, :mod:`tvcaero.tables`), in
-#: ``fits/``; its figure of leave-one-out errors is ``model_comparison_loo`` above.
-COMPARISON_CSV = "model_comparison.csv"
-COMPARISON_MD = "model_comparison.md"
+#: The fit's files (:func:`tvcaero.steps.fit_step`) in ``build/fits/`` and ``fits/``, by the
+#: name of the products rule's output (``workflow/rules/products.smk``) and of the step's
+#: argument: the coefficients file, the case table, the regression tables, and the model
+#: comparison (:func:`tvcaero.fitting.compare_models`, :mod:`tvcaero.tables`; its figure of
+#: leave-one-out errors is ``model_comparison_loo`` above).
+FIT_FILES = {
+    "coefficients": "coefficients.json",
+    "cases": "cases.csv",
+    "table_csv": "regression_table.csv",
+    "table_md": "regression_table.md",
+    "table_tex": "regression_table.tex",
+    "comparison_csv": "model_comparison.csv",
+    "comparison_md": "model_comparison.md",
+}
 #: The lookup tables (:mod:`tvcaero.export.lookup`): a Mach × α grid per coefficient, and one
 #: long table of every coefficient and rate derivative.
 GRID_FILES = {"CL": "CL_mach_alpha.csv", "CD": "CD_mach_alpha.csv", "CM": "CM_mach_alpha.csv"}

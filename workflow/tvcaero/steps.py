@@ -12,7 +12,7 @@ import json
 import logging
 import sys
 import time
-from collections.abc import Callable, Iterable, Iterator, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from contextlib import contextmanager
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -24,16 +24,8 @@ from .params import to_plain
 if TYPE_CHECKING:
     import pandas as pd
 
-    from .config import (
-        ConvergencePolicy,
-        DampingOptions,
-        FitSettings,
-        Geometry,
-        ModelSettings,
-        ReductionSettings,
-        Reference,
-        TableGrid,
-    )
+    from .caserecord import CaseRecord
+    from .config import FitSettings, ProductSettings, ReductionSettings
     from .fitting import Comparison, FitResult
     from .model import AeroModel
 
@@ -41,10 +33,17 @@ log = logging.getLogger("tvcaero")
 
 
 def reduce_cases_step(
-    cases: dict[str, dict], output: str, *, settings: ReductionSettings, cache: str
-) -> list[dict[str, Any]]:
-    """Reduce every case and write the records, sorted by case, as one JSON list to `output`;
-    the records.
+    cases: dict[str, dict],
+    output: str,
+    histories: str,
+    *,
+    settings: ReductionSettings,
+    cache: str,
+) -> tuple[list[CaseRecord], dict[str, dict[str, dict]]]:
+    """Reduce every case and write the records, sorted by case, to `output`
+    (:func:`tvcaero.caserecord.write_records`) and the report-file histories of those that
+    have them to `histories` (:func:`tvcaero.caserecord.write_histories`); the records and
+    the histories (case → quantity → window statistics with the history).
 
     `cases` maps each case to its ``file`` (as the manifest names it), ``exports`` (its files)
     and ``state``. A case whose exports, state and settings are unchanged since it was last
@@ -53,13 +52,13 @@ def reduce_cases_step(
     is reported, not only the first.
 
     The cache holds only what the exports' content determines; each record's ``case`` and
-    ``file`` are those of the manifest now. The records stay JSON text (compact, one per cache
-    entry) and `output` is their list, so a cached case is never decoded and encoded again.
+    ``file`` are those of the manifest now.
     """
     from .cache import RecordCache
+    from .caserecord import CaseRecord, write_histories, write_records
 
     store = RecordCache(cache)
-    records, problems, keys, reduced = [], [], [], 0
+    records, case_histories, problems, keys, reduced = [], {}, [], [], 0
     plain_settings = to_plain(settings)
     for case, entry in sorted(cases.items()):
         key = _cache_key(entry, plain_settings)
@@ -67,7 +66,7 @@ def reduce_cases_step(
         content = store.get(key)
         if content is None:
             try:
-                record = reduce_case_record(
+                record, stats = reduce_case_record(
                     entry["exports"],
                     case=case,
                     file=entry["file"],
@@ -77,10 +76,15 @@ def reduce_cases_step(
             except TvcaeroError as e:
                 problems.append(str(e))
                 continue
-            content = _content_text(record)
+            content = dumps_json(
+                {"record": record.to_json(), "histories": stats}, compact=True
+            ).rstrip("\n")
             store.put(key, content)
             reduced += 1
-        records.append(({"case": case, "file": entry["file"]}, content))
+        cached = json.loads(content)
+        records.append(CaseRecord.from_json(cached["record"]).renamed(case, entry["file"]))
+        if cached["histories"]:
+            case_histories[case] = cached["histories"]
     store.keep_only(keys)  # entries of cases no longer as they were
     if problems:
         listed = "\n".join(f"  - {p}" for p in problems)
@@ -92,45 +96,26 @@ def reduce_cases_step(
         len(cases) - reduced,
         cache,
     )
-    text = join_records(records)
-    write_atomic(output, text)
-    decoded = json.loads(text)
-    for record in decoded:  # in the log, which a failed fit leaves (unlike `output`)
+    write_records(output, records)
+    write_histories(histories, case_histories.items())
+    for record in records:  # in the log, which a failed fit leaves (unlike `output`)
+        loads = record.loads
         log.info(
             "%s (alpha %g deg, Mach %g): CL=%.6g CD=%.6g CM=%.6g",
-            record["file"],
-            record["alpha_deg"],
-            record["mach"],
-            record["CL"],
-            record["CD"],
-            record["CM"],
+            record.file,
+            record.state.alpha_deg,
+            record.state.mach,
+            loads.CL,
+            loads.CD,
+            loads.CM,
         )
-    return decoded
+    return records, case_histories
 
 
-def join_records(records: Iterable[tuple[dict[str, Any], str]]) -> str:
-    """The compact JSON list (:func:`~tvcaero.files.dumps_json`) of `records`, each given as
-    its leading fields and the compact JSON text of an object holding the rest, which is
-    spliced in as it is (never decoded): ``({"case": "c"}, '{"CL":0.4}')`` gives
-    ``{"case":"c","CL":0.4}``."""
-    joined = []
-    for fields, content in records:
-        names = dumps_json(fields, compact=True)[:-2]  # without its "}\n"
-        rest = content[1:]  # without its "{"
-        joined.append(names + ("," + rest if rest != "}" and fields else rest))
-    return "[" + ",".join(joined) + "]\n"
-
-
-def _content_text(record: dict) -> str:
-    """The compact JSON of a record without its ``case`` and ``file`` (which name the files as
-    the manifest does now, and so are never cached)."""
-    content = {k: v for k, v in record.items() if k not in ("case", "file")}
-    return dumps_json(content, compact=True).rstrip("\n")
-
-
-#: The layout of a case record, in the cache key: raised when a record gains a field (2: the
-#: field ``reconstructed``), so that no cached record of an older layout is used.
-_RECORD_LAYOUT = 2
+#: The layout of a cache entry, in the cache key: raised when it changes (2: the field
+#: ``reconstructed``; 3: the record and its histories apart), so that no cached entry of an
+#: older layout is used.
+_RECORD_LAYOUT = 3
 
 
 def _cache_key(entry: dict, settings: Any) -> str:
@@ -157,10 +142,14 @@ def _cache_key(entry: dict, settings: Any) -> str:
 
 def reduce_case_record(
     exports: Sequence[str], *, case: str, file: str, state: dict, settings: ReductionSettings
-) -> dict:
-    """One case's loads, coefficients and convergence statistics from its exports (Forces
-    reports, transcripts, report files): its files read into the case record
-    (:func:`tvcaero.readers.read_case`), the record reduced (:func:`tvcaero.reduce.reduce_case`)."""
+) -> tuple[CaseRecord, dict[str, dict]]:
+    """One case's record (loads, coefficients, convergence verdict and window statistics) from
+    its exports (Forces reports, transcripts, report files): its files read
+    (:func:`tvcaero.readers.read_case`), reduced (:func:`tvcaero.reduce.reduce_case`); and the
+    window statistics with their histories (:func:`tvcaero.caserecord.histories_of`)."""
+    import dataclasses
+
+    from .caserecord import CaseRecord, WindowSummary, histories_of
     from .convergence import converged
     from .readers import read_case
     from .reduce import FlightState, reduce_case
@@ -173,18 +162,18 @@ def reduce_case_record(
     except ReductionError as e:
         raise ReductionError(f"{', '.join(sorted(exports))}: {e}") from e
     stats = loads.statistics
-    record = {
-        "case": case,
-        "file": file,
-        "sha256": _combined_sha256(exports),
-        **state,
-        **result.as_dict(),
-        "converged": converged(stats, settings.convergence),
-        "convergence": {name: s.as_dict() for name, s in sorted(stats.items())},
-        "reconstructed": loads.reconstructed,  # marked as the example's data, not CFD
-    }
-    record["tables_used"] = [_within_case(used, exports) for used in result.tables_used]
-    return record
+    used = tuple(_within_case(where, exports) for where in result.tables_used)
+    record = CaseRecord(
+        case=case,
+        file=file,
+        sha256=_combined_sha256(exports),
+        state=FlightState(**state),
+        loads=dataclasses.replace(result, tables_used=used),
+        converged=converged(stats, settings.convergence),
+        convergence={name: WindowSummary.of(s) for name, s in sorted(stats.items())},
+        reconstructed=loads.reconstructed,  # marked as the example's data, not CFD
+    )
+    return record, histories_of(stats)
 
 
 def _within_case(where: str, exports: Sequence[str]) -> str:
@@ -206,37 +195,27 @@ def _combined_sha256(exports: Sequence[str]) -> str:
 
 
 def fit_step(
-    records: list[dict[str, Any]],
-    *,
-    coefficients: str,
-    cases: str,
-    table_csv: str,
-    table_md: str,
-    table_tex: str,
-    comparison_csv: str | None = None,
-    comparison_md: str | None = None,
-    reference: Reference,
-    half_domain: bool,
-    geometry: Geometry,
-    damping: DampingOptions,
-    convergence: ConvergencePolicy,
-    model: ModelSettings,
-    fit: FitSettings,
+    records: Sequence[CaseRecord], outputs: Mapping[str, str], settings: ProductSettings
 ) -> tuple[AeroModel, pd.DataFrame, list[Comparison]]:
-    """Fit the configured models (`fit.models`) to every case (`records`, as
-    :func:`reduce_cases_step` returns them), pass them through the quality
-    gates (:mod:`tvcaero.quality`; a failed gate raises before anything is written), compare
-    every candidate model, and write the coefficients file (validated once, here), the case
-    table, the regression tables and (when `comparison_csv`, `comparison_md` are given) the
-    comparison; the model, the case records (sorted by Mach, α and case) and the comparison
-    rows, for the products drawn from them."""
+    """Fit the configured models (`settings.fit.models`) to every case (`records`, as
+    :func:`reduce_cases_step` returns them), pass them through the quality gates
+    (:mod:`tvcaero.quality`; a failed gate raises before anything is written), compare every
+    candidate model, and write the fit's files to `outputs` (by their names in
+    :data:`tvcaero.outputs.FIT_FILES`; the comparison's two only when given): the coefficients
+    file (validated once, here), the case table, the regression tables and the comparison; the
+    model, the case records as a frame (sorted by Mach, α and case) and the comparison rows,
+    for the products drawn from them."""
     import pandas as pd
 
     from . import quality, tables
     from .document import coefficients_document, quality_block
     from .model import AeroModel
+    from .view import FittedView
 
-    frame = pd.DataFrame(records).sort_values(["mach", "alpha_deg", "case"], kind="stable")
+    frame = pd.DataFrame([r.to_json() for r in records]).sort_values(
+        ["mach", "alpha_deg", "case"], kind="stable"
+    )
+    fit, reduction = settings.fit, settings.reduction
     fits = _fit_all(frame, fit)
     comparison = _compare_all(frame, fits)
     fits, comparison, selections = _select_all(frame, fits, comparison, fit.min_delta_aicc)
@@ -250,25 +229,26 @@ def fit_step(
     document = coefficients_document(
         fits,
         frame.to_dict("records"),
-        reference=reference,
-        geometry=geometry,
-        damping=damping,
-        half_domain=half_domain,
-        convergence=convergence,
-        model=model,
+        reference=reduction.reference,
+        geometry=settings.geometry,
+        damping=settings.damping,
+        half_domain=reduction.half_domain,
+        convergence=reduction.convergence,
+        model=settings.model,
         quality=quality_block(fit, verdicts),
         model_form_percent=fit.model_form_percent,
     )
     evaluator = AeroModel(document, "coefficients document")  # checks it against the schema
-    write_atomic(coefficients, dumps_json(document))
+    write_atomic(outputs["coefficients"], dumps_json(document))
     case_table = tables.case_table(frame, errors)
-    write_atomic(cases, case_table.to_csv(index=False, lineterminator="\n"))
-    write_atomic(table_csv, tables.to_csv(document))
-    write_atomic(table_md, tables.to_markdown(document))
-    write_atomic(table_tex, tables.to_latex(document))
-    if comparison_csv and comparison_md:
-        write_atomic(comparison_csv, tables.comparison_csv(comparison))
-        write_atomic(comparison_md, tables.comparison_markdown(comparison, selections))
+    write_atomic(outputs["cases"], case_table.to_csv(index=False, lineterminator="\n"))
+    view = FittedView.of(document)
+    write_atomic(outputs["table_csv"], tables.to_csv(view))
+    write_atomic(outputs["table_md"], tables.to_markdown(view))
+    write_atomic(outputs["table_tex"], tables.to_latex(view))
+    if "comparison_csv" in outputs and "comparison_md" in outputs:
+        write_atomic(outputs["comparison_csv"], tables.comparison_csv(comparison))
+        write_atomic(outputs["comparison_md"], tables.comparison_markdown(comparison, selections))
     return evaluator, frame, comparison
 
 
@@ -345,41 +325,43 @@ def products_step(
     style: str,
     *,
     records: str,
-    reduction: ReductionSettings,
+    histories: str,
     cache: str,
-    fit_outputs: dict[str, str],
+    fit_outputs: Mapping[str, str],
     figures: str,
     tables: str,
-    grid: TableGrid,
+    settings: ProductSettings,
     processes: int = 1,
-    **settings: Any,
 ) -> None:
     """Everything built from the `cases`' exports, in one job: the case records
-    (:func:`reduce_cases_step`, written to `records`), the fit and its files (:func:`fit_step`,
-    with `settings`), then from the fitted model in memory the lookup tables into the folder
-    `tables` and the figures into the folder `figures` (in up to `processes` processes, forked
-    as the step starts: :mod:`tvcaero.drawer`). The time of each part goes to the log (read by
-    the benchmarks)."""
+    (:func:`reduce_cases_step`, written to `records`, their histories to `histories`), the fit
+    and its files (:func:`fit_step`, to `fit_outputs`), then from the fitted model in memory
+    the lookup tables into the folder `tables` and the figures into the folder `figures` (in
+    up to `processes` processes, forked as the step starts: :mod:`tvcaero.drawer`). The time
+    of each part goes to the log (read by the benchmarks)."""
     import pandas  # noqa: F401  (before the drawer is forked, so that it shares the import)
 
     from .drawer import figure_drawer
 
     with figure_drawer(processes) as drawer:  # imports matplotlib while this one reduces, fits
         with _timed("reduction"):
-            case_records = reduce_cases_step(cases, records, settings=reduction, cache=cache)
+            case_records, case_histories = reduce_cases_step(
+                cases, records, histories, settings=settings.reduction, cache=cache
+            )
         # the fit's imports (lmfit; SciPy also through the lookup tables' AeroModel and its
         # atmosphere), after the fork and outside the fit's time
         import lmfit  # noqa: F401
 
         from .export.lookup import write_tables
+        from .view import FittedView
 
         with _timed("fit"):
-            model, frame, comparison = fit_step(case_records, **fit_outputs, **settings)
+            model, frame, comparison = fit_step(case_records, fit_outputs, settings)
         with _timed("lookup tables"):
-            write_tables(model, grid, tables, Path(fit_outputs["coefficients"]).name)
+            write_tables(model, settings.tables, tables, Path(fit_outputs["coefficients"]).name)
         with _timed("figures"):
-            histories = dict(zip(frame["case"], frame["convergence"], strict=True))
-            drawer.draw(model.document, frame, histories, figures, style, comparison)
+            view = FittedView.of(model.document)
+            drawer.draw(view, frame, case_histories, figures, style, comparison)
 
 
 @contextmanager

@@ -11,13 +11,14 @@ from __future__ import annotations
 import csv
 import io
 from collections.abc import Mapping, Sequence
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
     import pandas as pd
 
     from .fitting import Comparison, Selection
     from .quality import CaseErrors
+    from .view import FittedView
 
 COLUMNS = ("CL", "CD", "CM")
 _LATEX_NAMES = {"CL": "$C_L$", "CD": "$C_D$", "CM": "$C_M$"}
@@ -34,29 +35,27 @@ def _table_number(value: float) -> str:
     return f"{value:.5f}" if abs(value) >= 1e-5 else f"{value:.4e}"
 
 
-def regression_rows(document: dict[str, Any]) -> list[tuple[str, list[str]]]:
+def regression_rows(view: FittedView) -> list[tuple[str, list[str]]]:
     """(row label, one cell per coefficient) for the table; "-" where a model has no such term."""
-    coefficients = document["coefficients"]
+    fitted = view.coefficients
     rows = []
     for p in _PARAMETERS:
         cells = []
         for name in COLUMNS:
-            parameter = coefficients[name]["parameters"].get(p)
-            cells.append("-" if parameter is None else _table_number(parameter["value"]))
+            value = fitted[name].values.get(p)
+            cells.append("-" if value is None else _table_number(value))
         rows.append((p, cells))
-    rows.append(("MRE (%)", [f"{coefficients[n]['mre_percent']:.3f}" for n in COLUMNS]))
-    rows.append(
-        ("Max. RE (%)", [f"{coefficients[n]['max_relative_error_percent']:.3f}" for n in COLUMNS])
-    )
-    rows.append(("Points in MRE", [str(coefficients[n]["n_error_points"]) for n in COLUMNS]))
+    rows.append(("MRE (%)", [f"{fitted[n].mre_percent:.3f}" for n in COLUMNS]))
+    rows.append(("Max. RE (%)", [f"{fitted[n].max_relative_error_percent:.3f}" for n in COLUMNS]))
+    rows.append(("Points in MRE", [str(fitted[n].n_error_points) for n in COLUMNS]))
     return rows
 
 
-def _note(document: dict[str, Any]) -> str:
+def _note(view: FittedView) -> str:
     excluded = [
-        f"{n} leaves out {document['coefficients'][n]['error_excludes']}"
+        f"{n} leaves out {view.coefficients[n].error_excludes}"
         for n in COLUMNS
-        if document["coefficients"][n]["error_excludes"]
+        if view.coefficients[n].error_excludes
     ]
     return (
         "MRE: mean of |fit - CFD| / |CFD| over the cases; "
@@ -66,32 +65,32 @@ def _note(document: dict[str, Any]) -> str:
     )
 
 
-def to_csv(document: dict[str, Any]) -> str:
+def to_csv(view: FittedView) -> str:
     """The table as CSV; a term a model does not have is an empty field (a missing value to
     CSV readers, and an empty cell where the HTML report shows the table)."""
     buffer = io.StringIO()
     writer = csv.writer(buffer, lineterminator="\n")
     writer.writerow(["Coefficient", *COLUMNS])
-    rows = regression_rows(document)
+    rows = regression_rows(view)
     writer.writerows([label, *("" if c == "-" else c for c in cells)] for label, cells in rows)
     return buffer.getvalue()
 
 
-def to_markdown(document: dict[str, Any]) -> str:
+def to_markdown(view: FittedView) -> str:
     lines = [
         "| Coefficient | C_L | C_D | C_M |",
         "| --- | ---: | ---: | ---: |",
-        *(f"| {label} | " + " | ".join(cells) + " |" for label, cells in regression_rows(document)),
+        *(f"| {label} | " + " | ".join(cells) + " |" for label, cells in regression_rows(view)),
         "",
-        _note(document),
+        _note(view),
     ]
     return "\n".join(lines) + "\n"
 
 
-def to_latex(document: dict[str, Any]) -> str:
+def to_latex(view: FittedView) -> str:
     body = [
         f"{label.replace('%', chr(92) + '%')} & " + " & ".join(cells) + r" \\"
-        for label, cells in regression_rows(document)
+        for label, cells in regression_rows(view)
     ]
     return (
         "\n".join(
@@ -108,7 +107,7 @@ def to_latex(document: dict[str, Any]) -> str:
                 r"\end{tabular}",
                 "",
                 r"\smallskip",
-                r"{\footnotesize " + _note(document).replace("%", r"\%").replace("|", "$|$") + "}",
+                r"{\footnotesize " + _note(view).replace("%", r"\%").replace("|", "$|$") + "}",
                 r"\end{table}",
             ]
         )
@@ -154,7 +153,7 @@ def case_table(frame: pd.DataFrame, errors: Mapping[str, CaseErrors]) -> pd.Data
             f"{name}_{key}": value
             for name, stat in record.items()
             for key, value in stat.items()
-            if key not in ("name", "kind", "history")
+            if key not in ("name", "kind")
         }
         for record in frame["convergence"]
     ]

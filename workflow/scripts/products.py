@@ -5,9 +5,10 @@ from pathlib import Path
 
 from tvcaero.config import ProductSettings
 from tvcaero.exitgc import leave_objects_to_exit
+from tvcaero.logs import run_logged
 from tvcaero.outputs import FIT_FILES
 from tvcaero.params import from_plain
-from tvcaero.steps import products_step, run_logged
+from tvcaero.steps import products_step
 
 sm = snakemake  # noqa: F821  (injected by Snakemake)
 run_logged(

@@ -17,7 +17,6 @@ fitting and plotting modules load lmfit and matplotlib only when imported.
 
 from __future__ import annotations
 
-from functools import cache
 from importlib import import_module
 from typing import TYPE_CHECKING
 
@@ -52,19 +51,11 @@ _LAZY = {
 }
 
 
-@cache
-def _version() -> str:
-    from importlib.metadata import PackageNotFoundError, version
-
-    try:
-        return version("tvcaero")
-    except PackageNotFoundError:  # running from a source tree that was not installed
-        return "0+unknown"
-
-
 def __getattr__(name: str):
     if name == "__version__":
-        return _version()  # read once: the package metadata is parsed on every lookup
+        from .version import version
+
+        return version()
     if name in _LAZY:
         return getattr(import_module(f".{_LAZY[name]}", __name__), name)
     raise AttributeError(f"module 'tvcaero' has no attribute {name!r}")

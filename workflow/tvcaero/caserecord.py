@@ -24,7 +24,7 @@ from .files import dumps_json, package_data, write_atomic
 from .reduce import CaseResult, FlightState
 
 if TYPE_CHECKING:
-    from .convergence import WindowStats
+    from .readers.record import WindowStats
 
 #: The schema of ``build/cases.json`` (a list of :meth:`CaseRecord.to_json` objects).
 SCHEMA = package_data("cases.schema.json")
@@ -33,7 +33,7 @@ SCHEMA = package_data("cases.schema.json")
 @dataclass(frozen=True)
 class WindowSummary:
     """One report-file quantity over the averaging window, in SI (N or N·m): the statistics of
-    :class:`~tvcaero.convergence.WindowStats` without the history itself."""
+    :class:`~tvcaero.readers.record.WindowStats` without the history itself."""
 
     name: str
     kind: str  # "force" or "moment"

@@ -110,10 +110,10 @@ def _print_table(values: dict[str, float], args: argparse.Namespace) -> None:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    from . import __version__
+    from .version import version
 
     parser = argparse.ArgumentParser(prog="tvcaero", description=__doc__.split("\n\n")[0])
-    parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
+    parser.add_argument("--version", action="version", version=f"%(prog)s {version()}")
     commands = parser.add_subparsers(dest="command", required=True)
     _add_eval(commands)
     _add_example(commands)

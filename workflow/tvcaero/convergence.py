@@ -16,46 +16,18 @@ from __future__ import annotations
 
 import logging
 from collections.abc import Sequence
-from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .errors import ConvergenceError
+from .readers.record import WindowStats
 
 if TYPE_CHECKING:
     from .config import ConvergencePolicy
     from .readers.record import History
 
 log = logging.getLogger(__name__)
-
-
-@dataclass(frozen=True)
-class WindowStats:
-    """Statistics of one quantity over its window, in SI (N or N·m)."""
-
-    name: str
-    kind: str  # "force" or "moment"
-    mean: float
-    std: float
-    drift: float
-    first: float  # first iteration or time step of the window
-    last: float
-    samples: int
-    history: tuple[float, ...]  # the window's values, for the convergence figure
-
-    def as_dict(self) -> dict:
-        return {
-            "name": self.name,
-            "kind": self.kind,
-            "mean": self.mean,
-            "std": self.std,
-            "drift": self.drift,
-            "first": self.first,
-            "last": self.last,
-            "samples": self.samples,
-            "history": list(self.history),
-        }
 
 
 def window_statistics(

@@ -237,10 +237,10 @@ def provenance_block(
 ) -> dict[str, Any]:
     """Where the numbers came from: the versions that made them, the fit, the convergence
     check and the SHA-256 of every case's inputs."""
-    from . import __version__
+    from .version import version
 
     return {
-        "tvcaero_version": __version__,
+        "tvcaero_version": version(),
         "packages": {p: metadata.version(p) for p in PROVENANCE_PACKAGES},
         "fit_method": (
             "unweighted least squares on the coefficients: the built-in models solved exactly by "

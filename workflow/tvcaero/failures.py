@@ -20,7 +20,7 @@ from .errors import TvcaeroError
 
 #: In Snakemake's run log, the log file of a failed job ("log: build/logs/x.log (check …)").
 _FAILED_LOG = re.compile(r"^\s*log: (\S+) \(check log file", re.MULTILINE)
-#: In a step's log (tvcaero.steps.run_logged): the error, to the end of the file.
+#: In a step's log (tvcaero.logs.run_logged): the error, to the end of the file.
 _ERROR = re.compile(r"^\S+ \S+ ERROR (.*)\Z", re.MULTILINE | re.DOTALL)
 
 

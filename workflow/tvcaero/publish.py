@@ -217,7 +217,7 @@ def main(argv: Sequence[str] | None = None) -> None:
     """``python -m tvcaero.publish LOG FOLDER MANIFEST SOURCE… NAME…``: publish each source
     under the name in the same position, a source folder as its files (:func:`folder_files`;
     the workflow's publish step)."""
-    from tvcaero.steps import run_logged
+    from tvcaero.logs import run_logged
 
     paths = list(sys.argv[1:] if argv is None else argv)
     if len(paths) < 3 or len(paths) % 2 == 0:

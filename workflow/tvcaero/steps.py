@@ -2,17 +2,16 @@
 
 Every step takes its inputs, outputs and settings as arguments (so a test or a user can call
 it without Snakemake), writes its outputs atomically, and reports bad input as a
-:class:`~tvcaero.errors.TvcaeroError` naming the file. :func:`run_logged` runs a step with the
-rule's log file and turns such an error into one clear line and a failed job.
+:class:`~tvcaero.errors.TvcaeroError` naming the file; :func:`tvcaero.logs.run_logged` runs a
+step with the rule's log file and turns such an error into one clear line and a failed job.
 """
 
 from __future__ import annotations
 
 import json
 import logging
-import sys
 import time
-from collections.abc import Callable, Iterator, Mapping, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from contextlib import contextmanager
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -127,7 +126,7 @@ def _cache_key(entry: dict, settings: Any) -> str:
     import hashlib
     import os
 
-    from . import __version__
+    from .version import version
 
     exports = sorted(entry["exports"])
     common = os.path.commonpath([os.path.dirname(os.path.abspath(p)) for p in exports])
@@ -135,7 +134,7 @@ def _cache_key(entry: dict, settings: Any) -> str:
         (Path(os.path.relpath(os.path.abspath(p), common)).as_posix(), sha256(p)) for p in exports
     ]
     content = json.dumps(
-        [files, entry["state"], settings, __version__, _RECORD_LAYOUT], sort_keys=True
+        [files, entry["state"], settings, version(), _RECORD_LAYOUT], sort_keys=True
     )
     return hashlib.sha256(content.encode()).hexdigest()
 
@@ -370,28 +369,3 @@ def _timed(part: str) -> Iterator[None]:
     start = time.perf_counter()
     yield
     log.info("time of %s: %.3f s", part, time.perf_counter() - start)
-
-
-def run_logged(log_file: str, step: Callable[..., None], *args: Any, **kwargs: Any) -> None:
-    """Run `step` logging tvcaero's messages (and other libraries' warnings) to `log_file` and
-    warnings and errors to stderr; exit 1 with the error's message (one per bad input) when
-    the input is bad."""
-    terminal = logging.StreamHandler(sys.stderr)
-    terminal.setLevel(logging.WARNING)
-    logging.basicConfig(
-        level=logging.WARNING,  # not fontTools' dozens of lines per PDF font subset
-        format="%(asctime)s %(levelname)s %(message)s",
-        handlers=[logging.FileHandler(log_file, mode="w"), terminal],
-        force=True,
-    )
-    log.setLevel(logging.INFO)
-    try:
-        step(*args, **kwargs)
-    except TvcaeroError as e:
-        # into the log only: the workflow's onerror handler prints it as the run's last lines
-        logging.getLogger().removeHandler(terminal)
-        log.error("%s", e)
-        sys.exit(1)
-    except Exception:
-        log.exception("unexpected error (please report it with this log)")
-        raise

@@ -17,8 +17,8 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from ..files import write_atomic
+from ..logs import run_logged
 from ..params import from_plain, to_plain
-from ..steps import run_logged
 from .case import PlannedCase, Setup, grid_cases, plan
 from .run import make_mesh, solve, write_surface
 

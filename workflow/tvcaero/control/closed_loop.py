@@ -155,7 +155,7 @@ def main(argv: list[str] | None = None) -> None:
     workflow's tvc step (:func:`run`, errors as tvcaero's messages)."""
     import sys
 
-    from ..steps import run_logged
+    from ..logs import run_logged
 
     args = list(sys.argv[1:] if argv is None else argv)
     if len(args) != 4:

@@ -151,7 +151,7 @@ def main(argv: list[str] | None = None) -> None:
     import json
     import sys
 
-    from ..steps import run_logged
+    from ..logs import run_logged
 
     args = list(sys.argv[1:] if argv is None else argv)
     if len(args) != 7 or args[0] not in ("envelope", "suggest"):

@@ -23,7 +23,7 @@ from .text import decode
 
 if TYPE_CHECKING:
     from ..config import ReductionSettings
-    from ..convergence import WindowStats
+    from .record import WindowStats
 
 log = logging.getLogger(__name__)
 

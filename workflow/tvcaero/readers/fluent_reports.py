@@ -25,9 +25,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..errors import FluentParseError, ReductionError
-from .fluent_tables import NUMBER, NUMBER_TEXT
 from .record import History, Readings
-from .text import decode
+from .text import NUMBER, NUMBER_TEXT, decode
 
 if TYPE_CHECKING:
     from ..config import FluentReference, ReductionSettings, ReportDefinition

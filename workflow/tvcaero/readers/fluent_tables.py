@@ -30,17 +30,13 @@ from typing import TYPE_CHECKING, Literal
 from ..errors import FluentParseError
 from ..units import fluent_label_units
 from .record import CONSISTENCY_TOLERANCE, Load, Readings, Vector
-from .text import decode
+from .text import NUMBER, NUMBER_TEXT, decode
 
 if TYPE_CHECKING:
     from ..config import ReductionSettings
 
 log = logging.getLogger(__name__)
 
-#: A number as Fluent prints one (%g): no NaN, no digit separators, ASCII digits only; the
-#: pattern (for larger patterns) and the whole-token match.
-NUMBER_TEXT = r"[+-]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)?"
-NUMBER = re.compile(rf"^{NUMBER_TEXT}$")
 _TRIPLE = r"\(([^()]*)\)"
 _TITLES = (
     ("force", "vector", re.compile(r"^Forces$")),

@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..errors import OpenFOAMParseError
-from .fluent_tables import NUMBER
+from .text import NUMBER
 
 _TOKEN = re.compile(
     r'"(?:[^"\\]|\\.)*"|//[^\n]*|/\*.*?\*/|[{}();]|#\w+|\$\{[^}]*\}|[^\s{}();"]+', re.DOTALL

@@ -27,7 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import OpenFOAMParseError
-from .fluent_tables import NUMBER, NUMBER_TEXT
+from .text import NUMBER, NUMBER_TEXT
 
 #: Every layout read, with what its header looks like (the unknown-layout message lists them).
 LAYOUTS = {

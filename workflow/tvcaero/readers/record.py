@@ -22,7 +22,6 @@ if TYPE_CHECKING:
     import numpy as np
 
     from ..config import ReportDefinition
-    from ..convergence import WindowStats
 
 Vector = tuple[float, float, float]
 #: A wind axis, resolved at each case's α by the reduction.
@@ -75,6 +74,35 @@ class History:
     values: np.ndarray
     path: str
     line: int
+
+
+@dataclass(frozen=True)
+class WindowStats:
+    """Statistics of one quantity over its window, in SI (N or N·m)
+    (:func:`tvcaero.convergence.window_statistics`)."""
+
+    name: str
+    kind: str  # "force" or "moment"
+    mean: float
+    std: float
+    drift: float
+    first: float  # first iteration or time step of the window
+    last: float
+    samples: int
+    history: tuple[float, ...]  # the window's values, for the convergence figure
+
+    def as_dict(self) -> dict:
+        return {
+            "name": self.name,
+            "kind": self.kind,
+            "mean": self.mean,
+            "std": self.std,
+            "drift": self.drift,
+            "first": self.first,
+            "last": self.last,
+            "samples": self.samples,
+            "history": list(self.history),
+        }
 
 
 @dataclass(frozen=True)

@@ -3,7 +3,15 @@ its files through :func:`decode`, so the checks hold for every solver)."""
 
 from __future__ import annotations
 
+import re
+
 from ..errors import FluentParseError
+
+#: A number as the solvers print one (C's %g, as Fluent, OpenFOAM and SU2 write): no NaN, no
+#: digit separators, ASCII digits only; the pattern (for larger patterns) and the whole-token
+#: match.
+NUMBER_TEXT = r"[+-]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)?"
+NUMBER = re.compile(rf"^{NUMBER_TEXT}$")
 
 
 def decode(data: bytes, path: str = "<bytes>") -> str:

@@ -18,6 +18,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
+import platform_fingerprint
 from conftest import (
     committed_bytes,
     committed_files,
@@ -68,12 +69,19 @@ def test_run_publishes_every_product(finished_run):
 
 def test_committed_fits_are_what_the_pipeline_produces(finished_run):
     """fits/ as committed is byte for byte the output of the pipeline on cfd_exports/, when
-    this machine has the library versions recorded in the committed coefficients.json (other
-    versions: see the test below). The commit's files, not the working tree's, which the
+    this machine has the library versions recorded in the committed coefficients.json and
+    computes as the machine that wrote it (tests/platform_fingerprint.py; otherwise: see the
+    test below). The commit's files, not the working tree's, which the
     README's first command (`snakemake`) rewrites."""
     same_versions, recorded = recorded_versions_installed()
     if not same_versions:
         pytest.skip(f"bytes not compared: library versions differ from the committed {recorded}")
+    if platform_fingerprint.fingerprint() != platform_fingerprint.recorded():
+        pytest.skip(
+            "bytes not compared: this machine's floating-point paths are not those of the "
+            "machine that wrote fits/ (tests/platform_fingerprint.py, tests/data/"
+            "fits_platform.json)"
+        )
     for product in PRODUCTS:
         produced = finished_run / "fits" / product
         assert committed_bytes(f"fits/{product}") == produced.read_bytes(), product

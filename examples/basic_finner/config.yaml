@@ -48,6 +48,10 @@ tables:
 cfd:
   alpha_deg: [0, 2.5, 5]
   mach: [0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8]
+  points:                        # the three cases tvcaero suggest proposed for the 21 above
+    - {alpha_deg: 8, mach: 0.4}    # (docs/design.md, "Running the suggestions")
+    - {alpha_deg: 7.5, mach: 0.75}
+    - {alpha_deg: 7.5, mach: 0.6}
   cases: openfoam
   template: null                 # the built-in case template (tvcaero/cfd/template)
   experiment: experiment.csv     # published measurements (experiment.md says where each is from)

@@ -1,6 +1,7 @@
 """The run matrix's cases and each case's dictionaries, from the settings.
 
-Every (α, Mach) of ``cfd.alpha_deg`` × ``cfd.mach`` is one case at the ``freestream`` block's
+Every (α, Mach) of ``cfd.alpha_deg`` × ``cfd.mach``, and each of ``cfd.points`` (single cases,
+such as accepted suggestions of :mod:`tvcaero.design`), is one case at the ``freestream`` block's
 pressure and temperature. Its freestream (the velocity vector at α, p, T, ρ = p/(R T), the
 viscosity by Sutherland's law, k and ω of the stated intensity and viscosity ratio) fills the
 case template (:mod:`.foam`); the function objects are written from ``reference`` and the
@@ -112,22 +113,26 @@ def cases_folder(setup: Setup) -> Path:
     return Path(setup.manifest).parent / setup.cfd.cases
 
 
+def planned_case(alpha_deg: float, mach: float, setup: Setup, folder: Path) -> PlannedCase:
+    """The case at (`alpha_deg`, `mach`) on the matrix's mesh and freestream, in
+    ``folder/<case>``."""
+    return PlannedCase(
+        id=case_name(alpha_deg, mach),
+        alpha_deg=alpha_deg,
+        mach=mach,
+        pressure=setup.gas.pressure,
+        temperature=setup.gas.temperature,
+        folder=(folder / case_name(alpha_deg, mach)).as_posix(),
+        level=setup.cfd.mesh.level,
+    )
+
+
 def plan(setup: Setup) -> list[PlannedCase]:
-    """The matrix's cases, α fastest, in the order of the config's lists."""
+    """The matrix's cases: the product ``cfd.alpha_deg`` × ``cfd.mach``, α fastest, in the
+    order of the config's lists, then the single ``cfd.points`` in their order."""
     folder = cases_folder(setup)
-    return [
-        PlannedCase(
-            id=case_name(alpha, mach),
-            alpha_deg=alpha,
-            mach=mach,
-            pressure=setup.gas.pressure,
-            temperature=setup.gas.temperature,
-            folder=(folder / case_name(alpha, mach)).as_posix(),
-            level=setup.cfd.mesh.level,
-        )
-        for mach in setup.cfd.mach
-        for alpha in setup.cfd.alpha_deg
-    ]
+    states = [(alpha, mach) for mach in setup.cfd.mach for alpha in setup.cfd.alpha_deg]
+    return [planned_case(a, m, setup, folder) for a, m in (*states, *setup.cfd.points)]
 
 
 def grid_cases(setup: Setup) -> list[PlannedCase]:

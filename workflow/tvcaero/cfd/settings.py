@@ -74,10 +74,12 @@ class GridStudy:
 
 @dataclass(frozen=True)
 class CfdSettings:
-    """The run matrix and how each case is meshed and solved."""
+    """The run matrix (the product ``alpha_deg`` × ``mach``, then the single ``points``, each
+    (α [deg], Mach)) and how each case is meshed and solved."""
 
     alpha_deg: tuple[float, ...]
     mach: tuple[float, ...]
+    points: tuple[tuple[float, float], ...]
     cases: str
     template: str | None
     experiment: str | None
@@ -184,6 +186,16 @@ def cfd_of(section: dict[str, Any] | None, rocket: Rocket | None, at: Where) -> 
         values = section[key]
         if len(set(values)) != len(values):
             raise ConfigError(f"{at('cfd.' + key)}: {values} lists a value twice")
+    product = {(float(a), float(m)) for a in section["alpha_deg"] for m in section["mach"]}
+    points: list[tuple[float, float]] = []
+    for i, point in enumerate(section["points"]):
+        state = (float(point["alpha_deg"]), float(point["mach"]))
+        if state in product or state in points:
+            raise ConfigError(
+                f"{at(f'cfd.points[{i}]')}: alpha {state[0]:g} deg, Mach {state[1]:g} is already "
+                "a case of the matrix"
+            )
+        points.append(state)
     mesh, solver = section["mesh"], section["solver"]
     cell = mesh.get("background_cell")
     background = (
@@ -198,6 +210,7 @@ def cfd_of(section: dict[str, Any] | None, rocket: Rocket | None, at: Where) -> 
     return CfdSettings(
         alpha_deg=tuple(float(a) for a in section["alpha_deg"]),
         mach=tuple(float(m) for m in section["mach"]),
+        points=tuple(points),
         cases=section["cases"],
         template=section["template"],
         experiment=section["experiment"],

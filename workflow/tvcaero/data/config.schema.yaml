@@ -480,6 +480,21 @@ properties:
         items: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
         minItems: 1
         description: The matrix's Mach numbers [-]; every alpha is run at every Mach.
+      points:
+        type: array
+        default: []
+        description: >-
+          Single cases beyond the product alpha_deg x mach, on the same mesh and numerics: the
+          cases tvcaero suggest proposed that the user accepted (docs/design.md, "Running the
+          suggestions"). Each joins the manifest and the fits after the product's cases, in
+          this order.
+        items:
+          type: object
+          additionalProperties: false
+          required: [alpha_deg, mach]
+          properties:
+            alpha_deg: {type: number, description: "The case's angle of attack [deg]."}
+            mach: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, description: "The case's Mach number [-]."}
       cases:
         type: string
         default: openfoam

@@ -96,12 +96,12 @@ def openfoam_cases(config_path: str, design, output) -> list[str]:
     """With a ``cfd`` block in the config file `config_path`, write each suggested case's
     OpenFOAM dictionaries (:func:`tvcaero.cfd.case.case_files`, the run matrix's template,
     freestream and function objects at the suggested α and Mach) into
-    ``output/<cfd.cases>/<case>/``; return the case folders (none without a cfd block). They
-    are solved on the matrix's mesh once their α and Mach join ``cfd.alpha_deg`` and
-    ``cfd.mach``."""
+    ``output/<cfd.cases>/<case>/``, to read before running them; return the case folders (none
+    without a cfd block). ``snakemake cfd`` solves them, into the matrix's ``<cfd.cases>/``,
+    once they are listed in ``cfd.points`` (:func:`accept_lines`)."""
     if not config_path:
         return []
-    from ..cfd.case import PlannedCase, Setup, case_files, case_name
+    from ..cfd.case import Setup, case_files, planned_case
     from ..config import load_settings
     from ..configfile import read_config
 
@@ -112,16 +112,7 @@ def openfoam_cases(config_path: str, design, output) -> list[str]:
     setup = Setup.of(settings)
     folders = []
     for s in design.suggestions:
-        name = case_name(s.alpha_deg, s.mach)
-        case = PlannedCase(
-            id=name,
-            alpha_deg=s.alpha_deg,
-            mach=s.mach,
-            pressure=setup.gas.pressure,
-            temperature=setup.gas.temperature,
-            folder=(Path(output) / setup.cfd.cases / name).as_posix(),
-            level=setup.cfd.mesh.level,
-        )
+        case = planned_case(s.alpha_deg, s.mach, setup, Path(output) / setup.cfd.cases)
         for path, text in case_files(case, setup).items():
             write_atomic(Path(case.folder) / path, text)
         folders.append(case.folder)
@@ -141,7 +132,17 @@ def suggest_command(args) -> str:
     folders = openfoam_cases(args.config, design, args.output)
     if folders:
         text += "OpenFOAM cases written: " + ", ".join(folders) + "\n"
+        text += "To run them with `snakemake cfd`, add to the config's cfd block:\n"
+        text += "".join(f"{line}\n" for line in accept_lines(design))
     return text
+
+
+def accept_lines(design) -> list[str]:
+    """The config lines that make the suggestions cases of the run matrix (``cfd.points``;
+    under an existing ``points:`` only its items)."""
+    return ["  points:"] + [
+        f"    - {{alpha_deg: {s.alpha_deg:g}, mach: {s.mach:g}}}" for s in design.suggestions
+    ]
 
 
 def main(argv: list[str] | None = None) -> None:

@@ -193,6 +193,14 @@ def test_barrowman_basic_finner_by_hand():
             "needs geometry.body.aft_diameter",
         ),
         ({"cfd.mach": [0.5, 0.5]}, "lists a value twice"),
+        (
+            {"cfd.points": [{"alpha_deg": 5, "mach": 0.5}]},
+            "cfd.points[0]: alpha 5 deg, Mach 0.5 is already a case of the matrix",
+        ),
+        (
+            {"cfd.points": [{"alpha_deg": 8, "mach": 0.4}, {"alpha_deg": 8.0, "mach": 0.4}]},
+            "cfd.points[1]: alpha 8 deg, Mach 0.4 is already a case of the matrix",
+        ),
         ({"cfd.mesh": {"surface_level": [6, 5]}}, "min above max"),
     ],
 )
@@ -222,13 +230,23 @@ def _vector(text: str) -> np.ndarray:
     return np.array([float(v) for v in text.strip("()").split()])
 
 
-def test_matrix_is_every_alpha_at_every_mach():
+def test_matrix_is_every_alpha_at_every_mach_then_the_single_points():
+    """The example's 21 product cases (alpha fastest), then its three cfd.points in the
+    config's order, each in its own folder beside the product's."""
     cases = cfd_case.plan(SETUP)
-    assert len(cases) == 21
-    assert {(c.alpha_deg, c.mach) for c in cases} == {
-        (a, m) for a in (0, 2.5, 5) for m in (0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8)
-    }
-    assert cases[0].folder == "openfoam/alpha0_mach0.2" if SETUP.manifest == "cases.csv" else True
+    assert len(cases) == 24
+    assert [(c.alpha_deg, c.mach) for c in cases[:21]] == [
+        (a, m) for m in (0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8) for a in (0, 2.5, 5)
+    ]
+    assert [(c.alpha_deg, c.mach) for c in cases[21:]] == [(8, 0.4), (7.5, 0.75), (7.5, 0.6)]
+    assert [c.folder for c in cases[21:]] == [
+        "openfoam/alpha8_mach0.4",
+        "openfoam/alpha7.5_mach0.75",
+        "openfoam/alpha7.5_mach0.6",
+    ]
+    assert cases[0].folder == "openfoam/alpha0_mach0.2"
+    without = cfd_case.plan(cfd_case.Setup.of(_settings(**{"cfd.points": []})))
+    assert without == cases[:21]
 
 
 def test_freestream_velocity_and_state_by_hand():
@@ -284,7 +302,7 @@ def test_digest_changes_with_a_case_setting_and_only_there():
     before = {c.id: cfd_case.digest(cfd_case.case_files(c, SETUP)) for c in cfd_case.plan(SETUP)}
     more = cfd_case.Setup.of(_settings(**{"cfd.mach": [0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.85]}))
     after = {c.id: cfd_case.digest(cfd_case.case_files(c, more)) for c in cfd_case.plan(more)}
-    assert {k: after[k] for k in before} == before and len(after) == 24
+    assert {k: after[k] for k in before} == before and len(after) == len(before) + 3
     longer = cfd_case.Setup.of(_settings(**{"cfd.solver": {"iterations": 500}}))
     assert all(
         cfd_case.digest(cfd_case.case_files(c, longer)) != before[c.id]
@@ -418,13 +436,14 @@ def test_slurm_dry_run_lists_the_mesh_and_one_solve_per_case(tmp_path):
     result = snakemake(tmp_path, "-n", "--profile", "profiles/slurm", "cfd")
     assert result.returncode == 0, result.stderr[-3000:]
     stats = dict(re.findall(r"^(\w+)\s+(\d+)$", result.stdout, re.MULTILINE))
-    # the matrix's mesh is the grid study's medium one: three meshes, 21 + 3 solves
+    # the matrix's mesh is the grid study's medium one: three meshes; the product's 21 and the
+    # 3 cfd.points solves, and the grid study's 3
     assert (
-        stats["cfd_mesh"] == "3" and stats["cfd_solve"] == "21" and stats["cfd_grid_solve"] == "3"
+        stats["cfd_mesh"] == "3" and stats["cfd_solve"] == "24" and stats["cfd_grid_solve"] == "3"
     )
     assert stats["products"] == "1"
     solves = result.stdout.split("rule cfd_solve:")[1:]
-    assert len(solves) == 21
+    assert len(solves) == 24
     assert all("runtime=60" in job and "mem_mb=2000" in job for job in solves)
 
 

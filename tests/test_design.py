@@ -218,6 +218,41 @@ def test_openfoam_cases_of_a_suggestion_are_the_run_matrix_dictionaries(tmp_path
         assert (Path(folder) / path).read_text() == committed.read_text(), path
 
 
+def test_accepted_suggestions_join_the_matrix_with_the_dictionaries_suggest_wrote(
+    tmp_path, monkeypatch
+):
+    """The lines tvcaero suggest prints (accept_lines), pasted into the Basic Finner's cfd
+    block in place of its points, make the suggestions cases of the run matrix, after the
+    product's 21, in the example's openfoam/ folder, with exactly the dictionaries suggest
+    wrote for them; and the committed refit's manifest lists every case the config plans."""
+    import yaml
+
+    from tvcaero.cfd.case import Setup, case_files, manifest_text, plan
+    from tvcaero.config import load_settings
+    from tvcaero.configfile import read_config
+    from tvcaero.design.command import accept_lines, openfoam_cases
+    from tvcaero.design.suggest import Design, Suggestion
+
+    finner = ROOT / "examples" / "basic_finner"
+    monkeypatch.chdir(finner)
+    design = Design((Suggestion(7.0, 0.25, 1.0, 0.1, ()), Suggestion(6.5, 0.5, 1.0, 0.1, ())),
+                    ("CL",), (1.0,), (1.0,), 2.0, ("paper",), ("laitone",))  # fmt: skip
+    folders = openfoam_cases("config.yaml", design, tmp_path)
+    config = read_config("config.yaml")[0]
+    config["cfd"]["points"] = yaml.safe_load("\n".join(accept_lines(design)))["points"]
+    setup = Setup.of(load_settings(config))
+    added = plan(setup)[21:]
+    assert [(c.alpha_deg, c.mach, c.folder) for c in added] == [
+        (7.0, 0.25, "openfoam/alpha7_mach0.25"),
+        (6.5, 0.5, "openfoam/alpha6.5_mach0.5"),
+    ]
+    for case, folder in zip(added, folders, strict=True):
+        for path, text in case_files(case, setup).items():
+            assert (Path(folder) / path).read_text() == text, path
+    committed = Setup.of(load_settings(read_config("config.yaml")[0]))
+    assert (finner / "cases.csv").read_text() == manifest_text(committed)
+
+
 def test_design_page_quotes_the_recorded_known_truth_curves():
     """The design page's sentences on the known-truth loop quote bench/results/bench_design.json
     (written by `python -m bench.bench_design`, whose table the page renders): the count that

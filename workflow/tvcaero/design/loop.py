@@ -92,11 +92,17 @@ def join(a: Cases, b: Cases) -> Cases:
     )
 
 
-def error(cases: Cases, truth: Truth, envelope: Envelope) -> float:
-    """The envelope-weighted relative RMS error of the lowest-AICc fits (module docstring)."""
+def error(
+    cases: Cases, truth: Truth, envelope: Envelope, settings: DesignSettings | None = None
+) -> float:
+    """The envelope-weighted relative RMS error of the lowest-AICc fits (module docstring),
+    fitted as `settings.fit_weighting` says (default: unweighted, the paper's)."""
+    settings = settings or DesignSettings()
+    fitted_to = envelope if settings.fit_weighting == "envelope" else None
     squares = []
     for load in cases.loads:
-        best = max(fit_candidates(load, cases), key=lambda c: c.weight).fit
+        fits = fit_candidates(load, cases, fitted_to, settings.correlation)
+        best = max(fits, key=lambda c: c.weight).fit
         exact = truth(load, envelope.alpha_deg, envelope.mach)
         miss = best.predict(envelope.alpha_deg, envelope.mach) - exact
         squares.append(float(envelope.weight @ miss**2) / float(envelope.weight @ exact**2))
@@ -121,12 +127,15 @@ def seed_cases(region: Region, rng: np.random.Generator, n: int = 6) -> tuple[np
 @dataclass(frozen=True)
 class Curves:
     """Error against the number of cases (`counts`) of the suggested and random sequences
-    (one row per seed), and the grid's error per seed (18 cases)."""
+    (one row per seed, fitted as the run's settings say), and the grid's error per seed (18
+    cases) with the paper's unweighted fit (`grid`) and fitted as the sequences are
+    (`grid_same_fit`, equal to `grid` for an unweighted run)."""
 
     counts: tuple[int, ...]
     suggested: np.ndarray
     random: np.ndarray
     grid: np.ndarray
+    grid_same_fit: np.ndarray
 
 
 def run(
@@ -147,12 +156,14 @@ def run(
     counts = tuple(range(seed_size, budget + 1))
     suggested = np.zeros((seeds, len(counts)))
     random = np.zeros((seeds, len(counts)))
-    grid = np.zeros(seeds)
+    grid, grid_same_fit = np.zeros(seeds), np.zeros(seeds)
     ca, cm = region.candidates()
     for s in range(seeds):
         rng = np.random.default_rng(s)
         start = draw(truth, *seed_cases(region, rng, seed_size), rng, settings.loads)
-        grid[s] = error(grid_cases(truth, rng, settings.loads), truth, envelope)
+        paper = grid_cases(truth, rng, settings.loads)
+        grid[s] = error(paper, truth, envelope)
+        grid_same_fit[s] = error(paper, truth, envelope, settings)
         order = rng.permutation(len(ca))
         ours = theirs = start
         for i, count in enumerate(counts):
@@ -161,6 +172,6 @@ def run(
                 ours = join(ours, draw(truth, [nxt.alpha_deg], [nxt.mach], rng, settings.loads))
                 pick = order[count - seed_size - 1]
                 theirs = join(theirs, draw(truth, ca[[pick]], cm[[pick]], rng, settings.loads))
-            suggested[s, i] = error(ours, truth, envelope)
-            random[s, i] = error(theirs, truth, envelope) if with_random else np.nan
-    return Curves(counts, suggested, random, grid)
+            suggested[s, i] = error(ours, truth, envelope, settings)
+            random[s, i] = error(theirs, truth, envelope, settings) if with_random else np.nan
+    return Curves(counts, suggested, random, grid, grid_same_fit)

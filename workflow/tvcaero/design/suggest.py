@@ -49,9 +49,11 @@ from functools import lru_cache
 
 import numpy as np
 
+from .. import projection
 from ..errors import ConfigError, FitError
-from ..fitting import FitResult, fit_coefficient, information_criteria, jacobian
-from ..models import CANDIDATES
+from ..fitting import FitResult, evaluate, fit_coefficient, information_criteria, jacobian
+from ..models import CANDIDATES, ModelSpec, informative, resolve
+from ..uncertainty import relative_scatter
 from .envelope import Envelope
 
 #: The normal quantile of a two-sided 95 % interval.
@@ -80,8 +82,9 @@ class Region:
 class DesignSettings:
     """config ``design``: the loads (fitted coefficients), the discrepancy's relative size [%]
     and correlation lengths (α [deg], Mach), a case's relative scatter [%], the stopping
-    target [%], and the half-widths of the box a suggestion's share of the flight is counted in
-    (α [deg], Mach)."""
+    target [%], the half-widths of the box a suggestion's share of the flight is counted in
+    (α [deg], Mach), and the fit the design is for (``none``: the paper's unweighted least
+    squares; ``envelope``: least squares weighted by :func:`envelope_weights`)."""
 
     loads: tuple[str, ...] = ("CL", "CM")
     discrepancy_percent: float = 1.0
@@ -89,6 +92,7 @@ class DesignSettings:
     scatter_percent: float = 0.5
     target_half_width_percent: float = 2.0
     near: tuple[float, float] = (1.0, 0.05)
+    fit_weighting: str = "none"
 
 
 @dataclass(frozen=True)
@@ -106,11 +110,32 @@ class Cases:
 
 
 @dataclass(frozen=True)
+class WeightedFit:
+    """A candidate fitted by weighted least squares (:func:`tvcaero.projection.solve`, exact
+    for the built-in candidates' linear bases): what the design reads of a fit. `weights` are
+    the informative cases' (mean 1), `sse` the weighted sum of squares Σ ω_i r_i²,
+    `relative_scatter` the fit's sqrt(Σ((y − f)/f)²/(n − k))
+    (:func:`tvcaero.uncertainty.relative_scatter`)."""
+
+    model: str
+    spec: ModelSpec
+    values: dict[str, float]
+    weights: np.ndarray
+    sse: float
+    n_fit_points: int
+    relative_scatter: float
+    at_bound: dict[str, bool]
+
+    def predict(self, alpha, mach):
+        return evaluate(self.spec, self.values, alpha, mach)
+
+
+@dataclass(frozen=True)
 class Candidate:
     """One candidate model of a load, fitted to the cases, and its Akaike weight."""
 
     key: str
-    fit: FitResult
+    fit: FitResult | WeightedFit
     weight: float
 
 
@@ -148,28 +173,97 @@ class Design:
         return all(h < self.target_half_width_percent for h in self.half_width_percent)
 
 
-def fit_candidates(load: str, cases: Cases) -> tuple[Candidate, ...]:
+def envelope_weights(alpha, mach, usable, envelope: Envelope, correlation) -> np.ndarray:
+    """Each case's share of the envelope (``fit_weighting: envelope``): every envelope point's
+    weight goes to its nearest `usable` case in the distance scaled by the correlation lengths,
+    √((Δα/ℓ_α)² + (ΔM/ℓ_M)²) (ties to the first); unusable cases (an odd model's α = 0) get 0.
+    The weights sum to 1. The weighted sum of squares Σ_i ω_i r_i² is then a nearest-case
+    quadrature of the envelope-weighted squared misfit Σ_x w_x r(x)², the loss whose
+    minimiser is the form's best approximation over the envelope (importance weighting for
+    covariate shift: Shimodaira, "Improving predictive inference under covariate shift by
+    weighting the log-likelihood function", *J. Stat. Plan. Inference* 90, 2000)."""
+    usable = np.asarray(usable, bool)
+    distance = _distance(alpha, mach, envelope, correlation)
+    distance[~usable] = np.inf
+    nearest = np.argmin(distance, axis=0)
+    share = np.bincount(nearest, weights=envelope.weight, minlength=len(usable))
+    return _defensive(share, usable)
+
+
+#: The uniform share of the weights (:func:`_defensive`).
+DEFENSIVE = 0.05
+
+
+def _defensive(share: np.ndarray, usable: np.ndarray) -> np.ndarray:
+    """(1 − ε)·share + ε/n over the n usable cases, ε = :data:`DEFENSIVE`: a defensive
+    mixture (Hesterberg, "Weighted average importance sampling and defensive mixture
+    distributions", *Technometrics* 37, 1995) that keeps every usable case in the fit, so
+    that the parameters stay identifiable where the envelope sits near fewer cases than there
+    are parameters (a case far from the flight still says something about the form)."""
+    count = np.maximum(usable.sum(axis=-1, keepdims=True), 1)
+    return (1.0 - DEFENSIVE) * share + DEFENSIVE * usable / count
+
+
+def _distance(alpha, mach, envelope: Envelope, correlation) -> np.ndarray:
+    """(Δα/ℓ_α)² + (ΔM/ℓ_M)² between each (α, Mach) and each envelope point."""
+    alpha, mach = np.asarray(alpha, float), np.asarray(mach, float)
+    return ((alpha[:, None] - envelope.alpha_deg[None]) / correlation[0]) ** 2 + (
+        (mach[:, None] - envelope.mach[None]) / correlation[1]
+    ) ** 2
+
+
+def fit_candidates(
+    load: str, cases: Cases, envelope: Envelope | None = None, correlation=(2.0, 0.15)
+) -> tuple[Candidate, ...]:
     """Every candidate of `load` that fits the cases with an error estimate, with its Akaike
-    weight (equal weights where no AICc is finite: too few cases to compare them). The last
-    few results are kept: the design loop asks for the same cases' fits twice."""
-    return _fit_candidates(
-        load, *(np.asarray(x, float).tobytes() for x in (cases.alpha_deg, cases.mach,
-                                                         cases.of(load)))
-    )  # fmt: skip
+    weight (equal weights where no AICc is finite: too few cases to compare them). Without
+    `envelope` the paper's unweighted least squares (:func:`tvcaero.fitting.fit_coefficient`);
+    with it, least squares weighted by :func:`envelope_weights` (scaled to mean 1 over the
+    informative cases; the AICc then of the weighted sum of squares). The last few results are
+    kept: the design loop asks for the same cases' fits twice."""
+    arrays = [cases.alpha_deg, cases.mach, cases.of(load)]
+    if envelope is not None:
+        arrays += [envelope.alpha_deg, envelope.mach, envelope.weight]
+    key = tuple(np.asarray(x, float).tobytes() for x in arrays)
+    return _fit_candidates(load, tuple(correlation), *key)
+
+
+def _weighted_fit(key, load, alpha_deg, machs, data, envelope, correlation) -> WeightedFit:
+    spec = resolve(load, key)
+    acting = informative(spec, alpha_deg)
+    a, m, y = alpha_deg[acting], machs[acting], data[acting]
+    weights = envelope_weights(alpha_deg, machs, acting, envelope, correlation)[acting]
+    if len(y) < len(spec.parameters) + 1 or np.count_nonzero(weights) < len(spec.parameters):
+        raise FitError(f"{load} ({key}): too few weighted cases for {len(spec.parameters)} "
+                       "parameters")  # fmt: skip
+    weights = weights / weights.mean()
+    independent = {k: {"alpha": a, "mach": m}[k] for k in spec.independent}
+    solution = projection.solve(spec, independent, y[None], weights=weights[None])
+    values = dict(zip(spec.parameters, (float(v) for v in solution.sets[0]), strict=True))
+    if not all(math.isfinite(v) for v in values.values()):
+        raise FitError(f"{load} ({key}): the weighted fit has no finite optimum")
+    scatter, _ = relative_scatter(spec, independent, y, values, len(spec.parameters))
+    return WeightedFit(key, spec, values, weights, float(solution.sse[0]), len(y), scatter,
+                       dict.fromkeys(spec.parameters, False))  # fmt: skip
 
 
 @lru_cache(maxsize=16)
-def _fit_candidates(load: str, alpha: bytes, mach: bytes, values: bytes):
+def _fit_candidates(load: str, correlation, alpha: bytes, mach: bytes, values: bytes, *flown):
     alpha_deg, machs, data = (np.frombuffer(x) for x in (alpha, mach, values))
+    envelope = Envelope(*(np.frombuffer(x) for x in flown), source="") if flown else None
     fits = []
     for key in CANDIDATES[load]:
         try:
-            fit = fit_coefficient(load, alpha_deg, machs, data, model=key, uncertain=False,
-                                  leave_one_out=False)  # fmt: skip
+            if envelope is None:
+                fit = fit_coefficient(load, alpha_deg, machs, data, model=key, uncertain=False,
+                                      leave_one_out=False)  # fmt: skip
+                if fit.covariance is None:
+                    continue
+            else:
+                fit = _weighted_fit(key, load, alpha_deg, machs, data, envelope, correlation)
         except FitError:
             continue
-        if fit.covariance is not None:
-            fits.append(fit)
+        fits.append(fit)
     if not fits:
         raise FitError(f"{load}: no candidate model fits the {len(machs)} cases; add cases")
     free = [sum(not h for h in f.at_bound.values()) for f in fits]
@@ -199,6 +293,10 @@ class _Points:
         x, e = self.n_cases, self.n_cases + self.n_envelope
         return {"X": slice(0, x), "E": slice(x, e), "C": slice(e, None)}[name]
 
+    @property
+    def n_candidates(self) -> int:
+        return len(self.alpha) - self.n_cases - self.n_envelope
+
 
 @dataclass(frozen=True)
 class _Load:
@@ -218,8 +316,15 @@ class _Load:
         return max(self.candidates, key=lambda c: c.weight)
 
 
-def _load(name: str, cases: Cases, points: _Points, settings: DesignSettings) -> _Load:
-    candidates = fit_candidates(name, cases)
+def _fitted_to(envelope: Envelope, settings: DesignSettings) -> Envelope | None:
+    """The envelope the fits are weighted by (``fit_weighting: envelope``), or None."""
+    if settings.fit_weighting not in ("none", "envelope"):
+        raise ValueError(f"fit_weighting {settings.fit_weighting!r}: none or envelope")
+    return envelope if settings.fit_weighting == "envelope" else None
+
+
+def _load(name: str, cases: Cases, points: _Points, settings: DesignSettings, envelope) -> _Load:
+    candidates = fit_candidates(name, cases, _fitted_to(envelope, settings), settings.correlation)
     predictions = tuple(c.fit.predict(points.alpha, points.mach) + 0.0 * points.alpha
                         for c in candidates)  # fmt: skip
     w = np.array([c.weight for c in candidates])
@@ -240,41 +345,87 @@ def _kernel(points: _Points, sd: np.ndarray, rows: slice, columns: slice, settin
     return np.outer(sd[rows], sd[columns]) * np.exp(-0.5 * (da**2 + dm**2))
 
 
+def _row_weights(points: _Points, x_index, usable, settings) -> np.ndarray:
+    """The fit's weights on the cases X (`x_index` into the points, `usable` the informative
+    ones) plus each candidate of C, and none: one row per candidate of C and a last for none
+    added, columns X then the candidate. Unweighted: all 1. ``envelope``:
+    :func:`envelope_weights` of X with the candidate (an envelope point moves to the candidate
+    when it is nearer than every usable case of X)."""
+    c_slice, e_slice = points.block("C"), points.block("E")
+    n, rows = len(x_index), points.n_candidates + 1
+    if settings.fit_weighting == "none":
+        return np.ones((rows, n + 1))
+    flown = Envelope(points.alpha[e_slice], points.mach[e_slice], points.weight, source="")
+    to_x = _distance(points.alpha[x_index], points.mach[x_index], flown, settings.correlation)
+    to_x[~usable[:n]] = np.inf
+    nearest, gap = np.argmin(to_x, axis=0), np.min(to_x, axis=0)
+    base = np.bincount(nearest, weights=flown.weight, minlength=n)
+    to_c = _distance(points.alpha[c_slice], points.mach[c_slice], flown, settings.correlation)
+    moved = ((to_c < gap[None]) & usable[n:, None]) * flown.weight[None]  # (C, E)
+    share = np.zeros((rows, n + 1))
+    share[-1, :n] = base
+    owner = np.zeros((len(flown.weight), n))
+    owner[np.arange(len(flown.weight)), nearest] = 1.0
+    share[:-1, :n] = base[None] - moved @ owner
+    share[:-1, n] = moved.sum(axis=1)
+    counted = np.zeros((rows, n + 1), bool)
+    counted[:, :n] = usable[:n]
+    counted[:-1, n] = usable[n:]
+    return _defensive(share, counted)
+
+
 def _expected_errors(load: _Load, points: _Points, chosen: list[int], settings) -> np.ndarray:
     """Σ_x w_x e(x) (module docstring) for the cases run plus `chosen` (indices of C), plus
-    one more candidate: one value per candidate of C, and the last for none added."""
+    one more candidate: one value per candidate of C, and the last for none added.
+
+    For each candidate c of C the fit's rows are X ∪ {c} with weights Ω_c (:func:`_row_weights`),
+    A_c = (J_cᵀ Ω_c J_c)⁻¹ J_cᵀ Ω_c and Σ_x w_x e(x) = tr(A_c K_c A_cᵀ Q) − 2 tr(A_c R_c) +
+    Σ_x w_x K_xx, with Q = Σ_x w_x j_x j_xᵀ and R_c = Σ_x w_x K_(X∪c),x j_xᵀ (the candidate "none"
+    a zero row of J, adding nothing)."""
     x_index = np.concatenate([np.arange(points.n_cases), points.block("C").start + np.array(
         chosen, int)])  # fmt: skip
     e_slice, c_slice = points.block("E"), points.block("C")
-    total = np.zeros(len(points.alpha) - c_slice.start + 1)
-    sd = load.discrepancy_sd
+    n = len(x_index)
+    total = np.zeros(points.n_candidates + 1)
     every = slice(None)
-    k_all = _kernel(points, sd, every, every, settings)
+    k_all = _kernel(points, load.discrepancy_sd, every, every, settings)
+    noise = load.scatter_sd**2
+    # the rows' covariance per candidate: K + N on X ∪ {c}
+    k_rows = np.zeros((len(total), n + 1, n + 1))
+    k_rows[:, :n, :n] = k_all[np.ix_(x_index, x_index)] + np.diag(noise[x_index])
+    k_rows[:-1, :n, n] = k_rows[:-1, n, :n] = k_all[x_index][:, c_slice].T
+    k_rows[:-1, n, n] = np.diag(k_all)[c_slice] + noise[c_slice]
+    k_ee = float(points.weight @ np.diag(k_all)[e_slice])
+    usable = {}
     for candidate in load.candidates:
         spec, fit = candidate.fit.spec, candidate.fit
+        odd = spec.odd_in_alpha
+        if odd not in usable:
+            rows_alpha = np.concatenate([points.alpha[x_index], points.alpha[c_slice]])
+            flag = informative(spec, rows_alpha)
+            usable[odd] = (flag, _row_weights(points, x_index, flag, settings))
+        _, omega = usable[odd]
         free = [p for p in spec.parameters if not fit.at_bound.get(p, False)]
         jac = jacobian(spec, fit.values, free, points.alpha, points.mach)
-        jx, je, jc = jac[x_index], jac[e_slice], jac[c_slice]
-        k_xx = k_all[np.ix_(x_index, x_index)] + np.diag(load.scatter_sd[x_index] ** 2)
-        k_xe = k_all[x_index][:, e_slice]
-        k_xc = k_all[x_index][:, c_slice]
-        k_ce = k_all[c_slice, e_slice]
-        k_cc = np.diag(k_all)[c_slice] + load.scatter_sd[c_slice] ** 2
-        k_ee = np.diag(k_all)[e_slice]
-        # the candidates of C, then "none": a zero row adds nothing
-        jn = np.vstack([jc, np.zeros(jc.shape[1])])
-        kne = np.vstack([k_ce, np.zeros(k_ce.shape[1])])
-        bn = np.hstack([jx.T @ k_xc, np.zeros((jx.shape[1], 1))]).T  # (c, p)
-        knn = np.append(k_cc, 0.0)
-        normal = jx.T @ jx
-        m = normal[None] + jn[:, :, None] * jn[:, None, :]
-        g = np.linalg.solve(m, np.broadcast_to(je.T, (len(jn), *je.T.shape)))  # (c, p, e)
-        b = (jx.T @ k_xx @ jx)[None] + jn[:, :, None] * bn[:, None, :] + bn[:, :, None] * jn[
-            :, None, :] + knn[:, None, None] * jn[:, :, None] * jn[:, None, :]  # fmt: skip
-        cross = (jx.T @ k_xe)[None] + jn[:, :, None] * kne[:, None, :]
-        e = (np.einsum("cpe,cpq,cqe->ce", g, b, g) - 2 * np.einsum("cpe,cpe->ce", g, cross)
-             + k_ee[None])  # fmt: skip
-        total += candidate.weight * (e @ points.weight)
+        je = jac[e_slice]
+        rows = np.zeros((len(total), n + 1, jac.shape[1]))
+        rows[:, :n] = jac[x_index]
+        rows[:-1, n] = jac[c_slice]
+        weighted_je = je * points.weight[:, None]
+        q = je.T @ weighted_je
+        r = np.zeros_like(rows)
+        r[:, :n] = k_all[x_index][:, e_slice] @ weighted_je
+        r[:-1, n] = k_all[c_slice, e_slice] @ weighted_je
+        scaled = rows * omega[:, :, None]
+        normal = np.einsum("cip,ciq->cpq", scaled, rows)
+        # a relative ridge of 1e-12 keeps solvable a weighted system whose weight sits on
+        # fewer cases than parameters (its error is then huge, as it should be)
+        trace = np.trace(normal, axis1=1, axis2=2)[:, None, None]
+        normal += 1e-12 * trace * np.eye(normal.shape[1])[None]
+        a = np.linalg.solve(normal, np.transpose(scaled, (0, 2, 1)))  # (c, p, rows)
+        variance = np.einsum("cpi,cij,cqj,pq->c", a, k_rows, a, q)
+        cross = np.einsum("cpi,cip->c", a, r)
+        total += candidate.weight * (variance - 2.0 * cross + k_ee)
     return total / load.scale
 
 
@@ -294,7 +445,7 @@ def suggest(
         len(envelope.weight),
         envelope.weight,
     )
-    loads = [_load(name, cases, points, settings) for name in settings.loads]
+    loads = [_load(name, cases, points, settings, envelope) for name in settings.loads]
     chosen: list[int] = []
     run = _already_run(ca, cm, cases)
     if run.sum() + n > len(ca):

@@ -26,6 +26,7 @@ from tvcaero.design.suggest import (
     _expected_errors,
     _Load,
     _Points,
+    envelope_weights,
     fit_candidates,
     suggest,
 )
@@ -126,6 +127,54 @@ def test_expected_error_matches_a_simulation_of_the_fit():
         assert expected == pytest.approx(simulated, rel=0.03)
 
 
+def test_expected_error_of_the_envelope_weighted_fit_matches_a_simulation():
+    """fit_weighting envelope: e(x) against weighted least squares refitted to simulated
+    truths, with the weights computed separately by envelope_weights (the nearest-case shares
+    of the cases, and of the cases with the candidate at alpha 6 or 9 added)."""
+    settings = DesignSettings(fit_weighting="envelope")
+    load, points, fit = _linear_load(0)
+    closed = _expected_errors(load, points, [], settings)
+    e = points.block("E")
+    flown = from_box((0.0, 6.0), (0.2, 0.7), points=5)
+    rng = np.random.default_rng(2)
+    for extra in (None, 1, 2):
+        rows = np.arange(6) if extra is None else np.r_[np.arange(6), points.block("C").start
+                                                        + extra]  # fmt: skip
+        weights = envelope_weights(points.alpha[rows], points.mach[rows], np.ones(len(rows),
+                                   bool), flown, settings.correlation)  # fmt: skip
+        assert weights.sum() == pytest.approx(1.0) and weights.min() > 0
+        every = np.r_[rows, np.arange(e.start, e.stop)]
+        a, m, sd = points.alpha[every], points.mach[every], load.discrepancy_sd[every]
+        k = np.outer(sd, sd) * np.exp(
+            -0.5 * (((a[:, None] - a) / 2.0) ** 2 + ((m[:, None] - m) / 0.15) ** 2)
+        )
+        draws = rng.multivariate_normal(np.zeros(len(every)), k, 20000, method="cholesky")
+        n = len(rows)
+        noise = load.scatter_sd[rows] * rng.standard_normal((20000, n))
+        j = jacobian(fit.spec, fit.values, fit.spec.parameters, a, m)
+        root = np.sqrt(weights)
+        shift = np.linalg.lstsq(j[:n] * root[:, None], root[:, None] * (draws[:, :n] + noise).T,
+                                rcond=None)[0]  # fmt: skip
+        miss = (j[n:] @ shift).T - draws[:, n:]
+        simulated = float(np.mean(miss**2 @ points.weight)) / load.scale
+        expected = closed[-1] if extra is None else closed[extra]
+        assert expected == pytest.approx(simulated, rel=0.03)
+    unweighted = _expected_errors(load, points, [], DesignSettings())
+    assert not np.allclose(closed, unweighted)
+
+
+def test_envelope_weights_by_hand():
+    """Three envelope points, weights 0.5, 0.3, 0.2; cases at alpha 0 (unusable: an odd
+    model's), 1 and 4 deg at Mach 0.5: the points at alpha 0.5 and 2 are nearer the 1 deg
+    case, the one at 3.5 deg the 4 deg case; 5 % is spread over the two usable cases."""
+    from tvcaero.design.envelope import Envelope
+
+    flown = Envelope(np.array([0.5, 2.0, 3.5]), np.full(3, 0.5), np.array([0.5, 0.3, 0.2]), "")
+    alpha, mach = np.array([0.0, 1.0, 4.0]), np.full(3, 0.5)
+    weights = envelope_weights(alpha, mach, alpha != 0, flown, (2.0, 0.15))
+    np.testing.assert_allclose(weights, [0.0, 0.95 * 0.8 + 0.025, 0.95 * 0.2 + 0.025])
+
+
 @pytest.fixture(scope="module")
 def quiet():
     logging.getLogger("tvcaero").setLevel(logging.ERROR)
@@ -168,6 +217,17 @@ def test_known_truth_reaches_the_grid_with_at_most_nine_cases(quiet):
                       budget=9, with_random=False)  # fmt: skip
     suggested = curves.suggested.mean(axis=0)
     assert min(suggested) <= curves.grid.mean()
+
+
+def test_known_truth_envelope_weighted_design_is_twice_as_accurate_as_the_grid(quiet):
+    """fit_weighting envelope, 4 seeds: at 18 cases the suggested sequence's error (its fits
+    weighted as it was designed for) is at most half the paper's grid's with the paper's
+    unweighted fit, and the grid gains nothing from the same weighting (bench_design: 20)."""
+    settings = DesignSettings(fit_weighting="envelope")
+    curves = loop.run(loop.nonlinear_truth(), read_envelope(FLIGHT), Region(), seeds=4,
+                      settings=settings, with_random=False)  # fmt: skip
+    assert curves.suggested.mean(axis=0)[-1] <= 0.5 * curves.grid.mean()
+    assert curves.grid_same_fit.mean() > curves.grid.mean()
 
 
 def test_suggest_command_writes_the_cases_and_report(tmp_path, quiet):
@@ -251,6 +311,63 @@ def test_accepted_suggestions_join_the_matrix_with_the_dictionaries_suggest_wrot
             assert (Path(folder) / path).read_text() == text, path
     committed = Setup.of(load_settings(read_config("config.yaml")[0]))
     assert (finner / "cases.csv").read_text() == manifest_text(committed)
+
+
+def test_basic_finner_readme_states_what_the_refit_changed():
+    """examples/basic_finner/README.md's refit tables are the committed files': the 21-case fit
+    (design/before/coefficients.json) and the 24-case fit (fits/coefficients.json) at the
+    three suggested cases against their CFD (fits/cases.csv), with the 21-case fit's 95 %
+    prediction half-width, and both fits' parameters with their 95 % intervals; and the
+    half-widths it quotes are the two suggest reports'."""
+    import csv
+    import re
+    import warnings
+
+    from tvcaero.model import AeroModel
+
+    finner = ROOT / "examples" / "basic_finner"
+    readme = (finner / "README.md").read_text()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # the 21-case fit beyond its fitted alpha
+        before = AeroModel.from_json(finner / "design/before/coefficients.json")
+        after = AeroModel.from_json(finner / "fits/coefficients.json")
+        added = [r for r in csv.DictReader((finner / "fits/cases.csv").open())
+                 if float(r["alpha_deg"]) > 5]  # fmt: skip
+        assert len(added) == 3
+        for r in added:
+            a, m = float(r["alpha_deg"]), float(r["mach"])
+            old, new = before.coefficients(alpha_deg=a, mach=m), after.coefficients(a, m)
+            half = before.prediction_half_width(a, m)
+            for k in ("CL", "CM", "CD"):
+                y, fo, fn = float(r[k]), float(old[k]), float(new[k])
+                row = (f"| {a:g} | {m:g} | {k} | {y:.4f} | {fo:.4f} | {100 * (fo - y) / y:+.1f} "
+                       f"| {100 * float(half[k]) / abs(fo):.1f} | {fn:.4f} | "
+                       f"{100 * (fn - y) / y:+.1f} |")  # fmt: skip
+                assert row in readme, row
+
+    def bound(x):
+        return "open" if x is None else f"{x:.4g}"
+
+    def parameters(path):
+        fits = json.loads(path.read_text())["coefficients"]
+        return {(k, p): f"{v['value']:.4g} [{bound(v['interval_95'][0])}, "
+                f"{bound(v['interval_95'][1])}]" for k in ("CL", "CM", "CD")
+                for p, v in fits[k]["parameters"].items()}  # fmt: skip
+
+    old, new = (parameters(finner / f) for f in ("design/before/coefficients.json",
+                                                   "fits/coefficients.json"))  # fmt: skip
+    for key in old:
+        assert f"| {key[0]} | {key[1]} | {old[key]} | {new[key]} |" in readme, key
+    widths = []
+    for report in ("design/before/suggested.md", "design/suggested.md"):
+        text = (finner / report).read_text()
+        widths.append([re.search(rf"^\| {load} \|.*\| ([\d.]+) \| ([\d.]+) \|$", text, re.M)
+                       .groups() for load in ("CL", "CM")])  # fmt: skip
+    (cl0, cl1), (cm0, cm1) = widths[0]
+    (cl2, cl3), (cm2, cm3) = widths[1]
+    flat = " ".join(readme.split())
+    assert f"{cl0} / {cm0} % with 21 cases" in flat and f"{cl1} / {cm1} % after the three" in flat
+    assert f"the refit gives {cl2} / {cm2} %" in flat and f"half-widths of {cl3} / {cm3} %" in flat
 
 
 def test_design_page_quotes_the_recorded_known_truth_curves():

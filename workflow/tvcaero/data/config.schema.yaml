@@ -643,3 +643,12 @@ properties:
       correlation: {type: array, items: {type: number, exclusiveMinimum: 0}, minItems: 2, maxItems: 2, default: [2.0, 0.15], description: "The discrepancy's correlation lengths: alpha [deg], Mach."}
       scatter_percent: {type: number, minimum: 0, default: 0.5, description: "A CFD case's scatter about the truth [%] (iterative and discretisation error)."}
       target_half_width_percent: {type: number, exclusiveMinimum: 0, default: 2, description: "Stop when every load's envelope 95 % half-width [%] is below this."}
+      fit_weighting:
+        enum: [none, envelope]
+        default: none
+        description: >-
+          The fit the design is for. none: the paper's unweighted least squares, the fit the
+          pipeline publishes. envelope: least squares weighted by each case's share of the
+          envelope (its nearest envelope points' weight, 5 % spread evenly), which targets the
+          loads' error over the envelope but is not what the pipeline's fit block makes
+          (docs/design.md, "The fit the design is for").

@@ -72,4 +72,11 @@ def suggested_markdown(design: Design, envelope_source: str, n_cases: int) -> st
         "envelope RMS (docs/design.md).",
         "",
     ]
+    if design.fit_weighting == "envelope":
+        lines += [
+            "These cases and half-widths are for the envelope-weighted fit "
+            "(design.fit_weighting: envelope), not the unweighted fits the pipeline publishes "
+            '(docs/design.md, "The fit the design is for").',
+            "",
+        ]
     return "\n".join(lines)

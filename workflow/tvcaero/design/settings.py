@@ -78,5 +78,6 @@ def read_design(config: dict[str, Any], at=str) -> DesignConfig:
         target_half_width_percent=float(
             section.get("target_half_width_percent", defaults.target_half_width_percent)
         ),
+        fit_weighting=section.get("fit_weighting", defaults.fit_weighting),
     )
     return DesignConfig(envelope, region, settings)

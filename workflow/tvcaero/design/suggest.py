@@ -157,7 +157,8 @@ class Suggestion:
 @dataclass(frozen=True)
 class Design:
     """The K suggestions; per load the envelope's 95 % half-width [%] now and after them, the
-    selected (highest-weight) candidate and its nearest rival; the configured target."""
+    selected (highest-weight) candidate and its nearest rival; the configured target; the fit
+    the design is for (:attr:`DesignSettings.fit_weighting`)."""
 
     suggestions: tuple[Suggestion, ...]
     loads: tuple[str, ...]
@@ -166,6 +167,7 @@ class Design:
     target_half_width_percent: float
     selected: tuple[str, ...]
     rivals: tuple[str, ...]
+    fit_weighting: str = "none"
 
     @property
     def stop(self) -> bool:
@@ -483,6 +485,7 @@ def suggest(
         target_half_width_percent=settings.target_half_width_percent,
         selected=tuple(u.best.key for u in loads),
         rivals=tuple(_rival(u) for u in loads),
+        fit_weighting=settings.fit_weighting,
     )
 
 

@@ -420,10 +420,6 @@ def _expected_errors(load: _Load, points: _Points, chosen: list[int], settings) 
         r[:-1, n] = k_all[c_slice, e_slice] @ weighted_je
         scaled = rows * omega[:, :, None]
         normal = np.einsum("cip,ciq->cpq", scaled, rows)
-        # a relative ridge of 1e-12 keeps solvable a weighted system whose weight sits on
-        # fewer cases than parameters (its error is then huge, as it should be)
-        trace = np.trace(normal, axis1=1, axis2=2)[:, None, None]
-        normal += 1e-12 * trace * np.eye(normal.shape[1])[None]
         a = np.linalg.solve(normal, np.transpose(scaled, (0, 2, 1)))  # (c, p, rows)
         variance = np.einsum("cpi,cij,cqj,pq->c", a, k_rows, a, q)
         cross = np.einsum("cpi,cip->c", a, r)

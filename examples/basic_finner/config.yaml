@@ -87,3 +87,4 @@ design:                          # tvcaero envelope / suggest (docs/design.md): 
   feasible:
     alpha_deg: [0.5, 10]
     mach: [0.2, 0.8]
+  fit_weighting: none            # the design is for the unweighted fits fit/ publishes

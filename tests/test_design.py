@@ -384,3 +384,14 @@ def test_design_page_quotes_the_recorded_known_truth_curves():
         f"({100 * values['random'][-1]:.2f} % at 18)",
     ):
         assert sentence in page, sentence
+    weighted = values["envelope"]
+    assert weighted["grid"] == values["grid"]  # the same grid cases, the paper's fit
+    for sentence in (
+        f"reaches the paper's grid with {weighted['reach']} cases",
+        f"{100 * weighted['suggested'][-1]:.2f} % at 18 cases, "
+        f"{weighted['grid'] / weighted['suggested'][-1]:.2f}× more accurate than the grid",
+        f"per-seed spread {100 * weighted['spread_at_18']:.2f} %",
+        f"the grid fitted the same way is worse, {100 * weighted['grid_same_fit']:.2f} %",
+        f"random cases {100 * weighted['random'][-1]:.2f} % at 18",
+    ):
+        assert sentence in page, sentence

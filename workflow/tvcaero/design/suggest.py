@@ -23,7 +23,9 @@ the candidates' lack of fit). A CFD case adds scatter ε of standard deviation (
 s = ``design.scatter_percent``.
 
 The published fit is least squares, linearised at the candidate's optimum: θ̂ − θ =
-A(δ_X + ε), A = (JᵀJ)⁻¹Jᵀ, J the Jacobian at the cases X (:func:`tvcaero.fitting.jacobian`).
+A(δ_X + ε), A = (JᵀJ)⁻¹Jᵀ, J the Jacobian at the cases X (:func:`tvcaero.fitting.jacobian`);
+with ``design.fit_weighting: envelope`` weighted least squares, A = (JᵀΩJ)⁻¹JᵀΩ, Ω each
+case's share of the envelope (:func:`envelope_weights`).
 Its expected squared error at an envelope point x (j = J at x) is
 
     e(x) = jᵀA (K_XX + N) Aᵀj − 2 jᵀA K_Xx + K_xx,
@@ -112,15 +114,14 @@ class Cases:
 @dataclass(frozen=True)
 class WeightedFit:
     """A candidate fitted by weighted least squares (:func:`tvcaero.projection.solve`, exact
-    for the built-in candidates' linear bases): what the design reads of a fit. `weights` are
-    the informative cases' (mean 1), `sse` the weighted sum of squares Σ ω_i r_i²,
+    for the built-in candidates' linear bases): what the design reads of a fit. `sse` is the
+    weighted sum of squares Σ ω_i r_i² (the weights of the informative cases, mean 1),
     `relative_scatter` the fit's sqrt(Σ((y − f)/f)²/(n − k))
     (:func:`tvcaero.uncertainty.relative_scatter`)."""
 
     model: str
     spec: ModelSpec
     values: dict[str, float]
-    weights: np.ndarray
     sse: float
     n_fit_points: int
     relative_scatter: float
@@ -178,8 +179,9 @@ class Design:
 def envelope_weights(alpha, mach, usable, envelope: Envelope, correlation) -> np.ndarray:
     """Each case's share of the envelope (``fit_weighting: envelope``): every envelope point's
     weight goes to its nearest `usable` case in the distance scaled by the correlation lengths,
-    √((Δα/ℓ_α)² + (ΔM/ℓ_M)²) (ties to the first); unusable cases (an odd model's α = 0) get 0.
-    The weights sum to 1. The weighted sum of squares Σ_i ω_i r_i² is then a nearest-case
+    √((Δα/ℓ_α)² + (ΔM/ℓ_M)²) (ties to the first), then :func:`_defensive` spreads a share
+    evenly; unusable cases (an odd model's α = 0) get 0. The weights sum to 1. The weighted sum
+    of squares Σ_i ω_i r_i² is then a nearest-case
     quadrature of the envelope-weighted squared misfit Σ_x w_x r(x)², the loss whose
     minimiser is the form's best approximation over the envelope (importance weighting for
     covariate shift: Shimodaira, "Improving predictive inference under covariate shift by
@@ -245,7 +247,7 @@ def _weighted_fit(key, load, alpha_deg, machs, data, envelope, correlation) -> W
     if not all(math.isfinite(v) for v in values.values()):
         raise FitError(f"{load} ({key}): the weighted fit has no finite optimum")
     scatter, _ = relative_scatter(spec, independent, y, values, len(spec.parameters))
-    return WeightedFit(key, spec, values, weights, float(solution.sse[0]), len(y), scatter,
+    return WeightedFit(key, spec, values, float(solution.sse[0]), len(y), scatter,
                        dict.fromkeys(spec.parameters, False))  # fmt: skip
 
 

@@ -480,6 +480,21 @@ properties:
         items: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
         minItems: 1
         description: The matrix's Mach numbers [-]; every alpha is run at every Mach.
+      points:
+        type: array
+        default: []
+        description: >-
+          Single cases beyond the product alpha_deg x mach, on the same mesh and numerics: the
+          cases tvcaero suggest proposed that the user accepted (docs/design.md, "Running the
+          suggestions"). Each joins the manifest and the fits after the product's cases, in
+          this order.
+        items:
+          type: object
+          additionalProperties: false
+          required: [alpha_deg, mach]
+          properties:
+            alpha_deg: {type: number, description: "The case's angle of attack [deg]."}
+            mach: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, description: "The case's Mach number [-]."}
       cases:
         type: string
         default: openfoam
@@ -628,3 +643,12 @@ properties:
       correlation: {type: array, items: {type: number, exclusiveMinimum: 0}, minItems: 2, maxItems: 2, default: [2.0, 0.15], description: "The discrepancy's correlation lengths: alpha [deg], Mach."}
       scatter_percent: {type: number, minimum: 0, default: 0.5, description: "A CFD case's scatter about the truth [%] (iterative and discretisation error)."}
       target_half_width_percent: {type: number, exclusiveMinimum: 0, default: 2, description: "Stop when every load's envelope 95 % half-width [%] is below this."}
+      fit_weighting:
+        enum: [none, envelope]
+        default: none
+        description: >-
+          The fit the design is for. none: the paper's unweighted least squares, the fit the
+          pipeline publishes. envelope: least squares weighted by each case's share of the
+          envelope (its nearest envelope points' weight, 5 % spread evenly), which targets the
+          loads' error over the envelope but is not what the pipeline's fit block makes
+          (docs/design.md, "The fit the design is for").

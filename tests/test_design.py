@@ -100,6 +100,28 @@ def _linear_load(seed: int):
     return load, points, fit
 
 
+def _simulated_error(load, points, fit, rows, rng, weights=None) -> float:
+    """The envelope-weighted squared error of least squares (weighted by `weights`, or not)
+    refitted to 20000 simulated truths at the cases `rows`: discrepancy drawn from the
+    Gaussian process (correlation lengths 2 deg and 0.15 Mach), the cases' scatter added,
+    the linear model refitted by numpy's lstsq; in units of the load's scale."""
+    e = points.block("E")
+    every = np.r_[rows, np.arange(e.start, e.stop)]
+    a, m, sd = points.alpha[every], points.mach[every], load.discrepancy_sd[every]
+    k = np.outer(sd, sd) * np.exp(
+        -0.5 * (((a[:, None] - a) / 2.0) ** 2 + ((m[:, None] - m) / 0.15) ** 2)
+    )
+    draws = rng.multivariate_normal(np.zeros(len(every)), k, 20000, method="cholesky")
+    n = len(rows)
+    noise = load.scatter_sd[rows] * rng.standard_normal((20000, n))
+    j = jacobian(fit.spec, fit.values, fit.spec.parameters, a, m)
+    root = np.ones(n) if weights is None else np.sqrt(weights)
+    shift = np.linalg.lstsq(j[:n] * root[:, None], root[:, None] * (draws[:, :n] + noise).T,
+                            rcond=None)[0]  # fmt: skip
+    miss = (j[n:] @ shift).T - draws[:, n:]
+    return float(np.mean(miss**2 @ points.weight)) / load.scale
+
+
 def test_expected_error_matches_a_simulation_of_the_fit():
     """e(x) of the module docstring against least squares refitted to simulated truths:
     discrepancy drawn from the Gaussian process, scatter added, the linear model refitted by
@@ -111,18 +133,7 @@ def test_expected_error_matches_a_simulation_of_the_fit():
     for extra in (None, 1):  # the cases as run; and with the candidate at alpha 6 added
         rows = np.arange(6) if extra is None else np.r_[np.arange(6), points.block("C").start
                                                         + extra]  # fmt: skip
-        every = np.r_[rows, np.arange(points.block("E").start, points.block("E").stop)]
-        a, m, sd = points.alpha[every], points.mach[every], load.discrepancy_sd[every]
-        k = np.outer(sd, sd) * np.exp(
-            -0.5 * (((a[:, None] - a) / 2.0) ** 2 + ((m[:, None] - m) / 0.15) ** 2)
-        )
-        draws = rng.multivariate_normal(np.zeros(len(every)), k, 20000, method="cholesky")
-        n = len(rows)
-        noise = load.scatter_sd[rows] * rng.standard_normal((20000, n))
-        j = jacobian(fit.spec, fit.values, fit.spec.parameters, a, m)
-        shift = np.linalg.lstsq(j[:n], (draws[:, :n] + noise).T, rcond=None)[0]
-        miss = (j[n:] @ shift).T - draws[:, n:]
-        simulated = float(np.mean(miss**2 @ points.weight)) / load.scale
+        simulated = _simulated_error(load, points, fit, rows, rng)
         expected = closed[-1] if extra is None else closed[extra]
         assert expected == pytest.approx(simulated, rel=0.03)
 
@@ -134,7 +145,6 @@ def test_expected_error_of_the_envelope_weighted_fit_matches_a_simulation():
     settings = DesignSettings(fit_weighting="envelope")
     load, points, fit = _linear_load(0)
     closed = _expected_errors(load, points, [], settings)
-    e = points.block("E")
     flown = from_box((0.0, 6.0), (0.2, 0.7), points=5)
     rng = np.random.default_rng(2)
     for extra in (None, 1, 2):
@@ -143,20 +153,7 @@ def test_expected_error_of_the_envelope_weighted_fit_matches_a_simulation():
         weights = envelope_weights(points.alpha[rows], points.mach[rows], np.ones(len(rows),
                                    bool), flown, settings.correlation)  # fmt: skip
         assert weights.sum() == pytest.approx(1.0) and weights.min() > 0
-        every = np.r_[rows, np.arange(e.start, e.stop)]
-        a, m, sd = points.alpha[every], points.mach[every], load.discrepancy_sd[every]
-        k = np.outer(sd, sd) * np.exp(
-            -0.5 * (((a[:, None] - a) / 2.0) ** 2 + ((m[:, None] - m) / 0.15) ** 2)
-        )
-        draws = rng.multivariate_normal(np.zeros(len(every)), k, 20000, method="cholesky")
-        n = len(rows)
-        noise = load.scatter_sd[rows] * rng.standard_normal((20000, n))
-        j = jacobian(fit.spec, fit.values, fit.spec.parameters, a, m)
-        root = np.sqrt(weights)
-        shift = np.linalg.lstsq(j[:n] * root[:, None], root[:, None] * (draws[:, :n] + noise).T,
-                                rcond=None)[0]  # fmt: skip
-        miss = (j[n:] @ shift).T - draws[:, n:]
-        simulated = float(np.mean(miss**2 @ points.weight)) / load.scale
+        simulated = _simulated_error(load, points, fit, rows, rng, weights)
         expected = closed[-1] if extra is None else closed[extra]
         assert expected == pytest.approx(simulated, rel=0.03)
     unweighted = _expected_errors(load, points, [], DesignSettings())

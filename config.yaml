@@ -77,12 +77,14 @@ montecarlo:                    # snakemake montecarlo (not in the default run); 
     misalignment_yaw: {distribution: normal, sigma: 0.25 deg}
 design:                        # tvcaero envelope / tvcaero suggest, snakemake suggest (not in the default run); docs/design.md
   envelope:
-    source: flight             # the closed-loop TVC flight in JSBSim; or box (alpha_deg x mach below)
+    source: flight             # the closed-loop TVC flight in JSBSim; or montecarlo (its flights), or box (alpha_deg x mach below)
     crosswind: 10 m/s          # the flight's crosswind (toward the east, across the northward launch)
     weighting: dynamic_pressure  # or time: each powered step by its duration (times q)
     min_mach: 0.1              # steps below (on and just off the rail) are left out
     alpha_deg: [0, 10]         # the box (source: box)
     mach: [0.2, 0.7]
+    flights: 5                 # source: montecarlo: its first rows re-flown, each an equal share
+    runs: fits/montecarlo/runs.csv  # the Monte Carlo's runs (snakemake montecarlo writes them)
   feasible:                    # the cases the solver can run: a grid of candidates
     alpha_deg: [0.5, 15]       # at most fit.max_alpha_deg
     mach: [0.1, 0.9]

@@ -395,3 +395,87 @@ def test_design_page_quotes_the_recorded_known_truth_curves():
         f"random cases {100 * weighted['random'][-1]:.2f} % at 18",
     ):
         assert sentence in page, sentence
+
+
+def _montecarlo_config(tmp_path, runs: Path, flights: str = "2") -> Path:
+    """config.yaml with the Monte Carlo's envelope: `flights` rows of `runs`."""
+    text = (ROOT / "config.yaml").read_text()
+    for old, new in (
+        ("    source: flight ", "    source: montecarlo "),
+        ("    flights: 5 ", f"    flights: {flights} "),
+        ("    runs: fits/montecarlo/runs.csv ", f"    runs: {runs} "),
+    ):
+        assert text.count(old) == 1, old
+        text = text.replace(old, new)
+    (tmp_path / "config.yaml").write_text(text)
+    return tmp_path / "config.yaml"
+
+
+def test_montecarlo_envelope_config_keys_and_a_missing_runs_file(tmp_path):
+    """source: montecarlo reads flights, runs and the Monte Carlo's roughness (config.yaml's
+    0.15 ft); flights: 0 is refused naming its line; a missing runs.csv names the file and the
+    command that writes it."""
+    from tvcaero.design.command import design_config, make_envelope
+
+    missing = tmp_path / "nothing" / "runs.csv"
+    config = design_config(str(_montecarlo_config(tmp_path, missing, "3")))
+    spec = config.envelope
+    assert (spec.source, spec.flights, spec.runs) == ("montecarlo", 3, str(missing))
+    assert spec.roughness == pytest.approx(0.15 * 0.3048)
+    assert design_config("").envelope.source == "flight"  # the default is unchanged
+    with pytest.raises(ConfigError, match=r"nothing/runs\.csv: .*run `snakemake montecarlo`"):
+        make_envelope(config, str(ROOT / "fits" / "coefficients.json"), "unused.yaml")
+    path = _montecarlo_config(tmp_path, missing, "0")
+    line = 1 + next(i for i, t in enumerate(path.read_text().splitlines()) if "flights: 0" in t)
+    with pytest.raises(ConfigError, match=rf"line {line}.*design\.envelope\.flights"):
+        design_config(str(path))
+
+
+def test_montecarlo_envelope_pools_the_first_rows_flights(tmp_path, monkeypatch):
+    """N = 2: the pooled envelope is the union of the two committed rows' flights, flown here
+    directly from the rows (their outcomes the committed ones, to 1e-6, so the traces are
+    the Monte Carlo's flights): as many points as the two traces' occupied (0.25 deg, 0.02)
+    cells, each flight's points a total weight 1/2, and the q-weighted mean alpha and Mach of
+    the pool the average of the two flights' means over their powered steps above Mach 0.1
+    (binning keeps weighted means; trapezoid step weights by hand)."""
+    pytest.importorskip("jsbsim")
+    pytest.importorskip("control")
+    from tvcaero.control import montecarlo
+    from tvcaero.control.closed_loop import plan
+    from tvcaero.design.command import design_config, make_envelope
+    from tvcaero.export.vehicle import read_vehicle
+    from tvcaero.model import AeroModel
+
+    coefficients = ROOT / "fits" / "coefficients.json"
+    vehicle = ROOT / "examples" / "data" / "vehicle.yaml"
+    runs = ROOT / "fits" / "montecarlo" / "runs.csv"
+    pooled = make_envelope(
+        design_config(str(_montecarlo_config(tmp_path, runs))), str(coefficients), str(vehicle)
+    )
+    assert "first 2 Monte Carlo flights" in pooled.source
+    records = []
+    fly = montecarlo.fly
+    monkeypatch.setattr(montecarlo, "fly", lambda s: records.append(fly(s)) or records[-1])
+    p = plan(AeroModel.from_json(coefficients), read_vehicle(vehicle), tmp_path, str(coefficients))
+    cells, means = [], []
+    for row in montecarlo.read_runs(runs)[:2]:
+        draws = {k: v for k, v in row.items() if k not in montecarlo.OUTCOMES}
+        again = montecarlo.fly_row(p, draws, str(coefficients), 0.15 * 0.3048)
+        for key in montecarlo.OUTCOMES:
+            assert again[key] == pytest.approx(row[key], rel=1e-6, abs=1e-9), key
+        r = records[-1]
+        t, q, mach, thrust = r["time"], r["dynamic_pressure"], r["mach"], r["thrust"]
+        alpha = np.degrees(r["alpha"])
+        dt = np.concatenate([[t[1] - t[0]], (t[2:] - t[:-2]) / 2, [t[-1] - t[-2]]])
+        keep = (thrust > 0.05 * thrust.max()) & (mach > 0.1)
+        w = dt[keep] * q[keep]
+        means.append((w @ alpha[keep] / w.sum(), w @ mach[keep] / w.sum()))
+        cells.append(
+            {(int(a // 0.25), int(m // 0.02)) for a, m in zip(alpha[keep], mach[keep], strict=True)}
+        )
+    assert len(records) == 2
+    assert len(pooled.weight) == len(cells[0]) + len(cells[1])
+    assert pooled.weight.sum() == pytest.approx(1.0, abs=1e-12)
+    assert pooled.weight[: len(cells[0])].sum() == pytest.approx(0.5, abs=1e-12)
+    assert pooled.weight @ pooled.alpha_deg == pytest.approx(np.mean([m[0] for m in means]))
+    assert pooled.weight @ pooled.mach == pytest.approx(np.mean([m[1] for m in means]))

@@ -1,15 +1,29 @@
 # Where to run the next CFD cases (tvcaero.design; issue 24; docs/design.md): not part of the
-# default run. `snakemake envelope` flies the closed-loop TVC flight (config design.envelope)
-# and writes build/design/envelope.csv and .png; `snakemake suggest` the next cases,
-# build/design/suggested.csv and suggested.md, from the default run's cases. The config's
-# design and fit sections reach the jobs as JSON (their params: a change reruns them).
+# default run. `snakemake envelope` flies the closed-loop TVC flight or the Monte Carlo's first
+# flights (config design.envelope) and writes build/design/envelope.csv and .png; `snakemake
+# suggest` the next cases, build/design/suggested.csv and suggested.md, from the default run's
+# cases. The config's design and fit sections reach the jobs as JSON (their params: a change
+# reruns them).
 # DESIGN_SUGGEST: how many cases `suggest` proposes (tvcaero suggest's default; the command
 # line's --n for another number).
 
 import json
 
+DESIGN_ENVELOPE = config.get("design", {}).get("envelope", {})
+# the Monte Carlo's envelope (design.envelope.source: montecarlo) re-flies rows of its runs.csv
+# in its wind: its montecarlo section is the job's, and a new runs.csv reruns the job (an
+# input only once it exists: without it the job says to run `snakemake montecarlo` first)
+DESIGN_RUNS = (
+    [DESIGN_ENVELOPE.get("runs", "fits/montecarlo/runs.csv")]
+    if DESIGN_ENVELOPE.get("source") == "montecarlo"
+    else []
+)
 DESIGN_SETTINGS = json.dumps(
-    {"design": config.get("design", {}), "fit": {"max_alpha_deg": config["fit"]["max_alpha_deg"]}},
+    {
+        "design": config.get("design", {}),
+        "fit": {"max_alpha_deg": config["fit"]["max_alpha_deg"]},
+        **({"montecarlo": config.get("montecarlo", {})} if DESIGN_RUNS else {}),
+    },
     sort_keys=True,
 )
 DESIGN_SUGGEST = 3
@@ -24,6 +38,7 @@ rule design_envelope:
         cases="build/fits/cases.csv",
         vehicle=TVC_VEHICLE,
         curve="examples/data/thrust_curve.csv",
+        runs=lambda wildcards: [p for p in DESIGN_RUNS if os.path.exists(p)],
     output:
         csv="build/design/envelope.csv",
         png="build/design/envelope.png",

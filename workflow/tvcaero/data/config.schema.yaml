@@ -612,16 +612,20 @@ properties:
         description: Where the model is used (tvcaero envelope), a flight or a box.
         properties:
           source:
-            enum: [flight, box]
+            enum: [flight, montecarlo, box]
             default: flight
             description: >-
               flight: the example's closed-loop TVC flight (JSBSim) in a crosswind, its powered
-              phase; box: a uniform grid over alpha_deg x mach.
+              phase; montecarlo: the first `flights` flights of the Monte Carlo (`runs`),
+              re-flown, their powered phases pooled, each flight an equal share; box: a
+              uniform grid over alpha_deg x mach.
           crosswind: {$ref: "#/$defs/quantity", default: "10 m/s", description: The flight's crosswind (toward the east, across the northward launch).}
           weighting: {enum: [time, dynamic_pressure], default: dynamic_pressure, description: "Each step of the flight weighted by its duration, or by its duration times the dynamic pressure."}
           min_mach: {type: number, minimum: 0, exclusiveMaximum: 1, default: 0.1, description: Steps below this Mach (on and just off the rail) are left out.}
           alpha_deg: {type: array, items: {type: number, minimum: 0}, minItems: 2, maxItems: 2, default: [0, 10], description: "The box's alpha range [deg] (source: box)."}
           mach: {type: array, items: {type: number, minimum: 0, exclusiveMaximum: 1}, minItems: 2, maxItems: 2, default: [0.2, 0.7], description: "The box's Mach range (source: box)."}
+          flights: {type: integer, minimum: 1, default: 5, description: "How many of the Monte Carlo's flights, its first rows, are re-flown (source: montecarlo; each takes seconds)."}
+          runs: {type: string, minLength: 1, default: fits/montecarlo/runs.csv, description: "The Monte Carlo's runs.csv (source: montecarlo; snakemake montecarlo writes it)."}
       feasible:
         type: object
         additionalProperties: false

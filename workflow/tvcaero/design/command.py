@@ -55,8 +55,10 @@ def make_envelope(config: DesignConfig, coefficients: str, vehicle: str) -> Enve
     if spec.source == "box":
         return from_box(spec.alpha_deg, spec.mach, source=f"the box alpha {spec.alpha_deg} "
                         f"deg x Mach {spec.mach}")  # fmt: skip
-    from .flights import flight_envelope
+    from .flights import flight_envelope, montecarlo_envelope
 
+    if spec.source == "montecarlo":
+        return montecarlo_envelope(coefficients, vehicle, spec)
     return flight_envelope(coefficients, vehicle, spec)
 
 
@@ -148,7 +150,8 @@ def accept_lines(design) -> list[str]:
 def main(argv: list[str] | None = None) -> None:
     """The workflow's steps: ``python -m tvcaero.design.command envelope LOG SETTINGS
     COEFFICIENTS VEHICLE CASES OUTPUT`` and ``… suggest LOG SETTINGS N ENVELOPE CASES OUTPUT``
-    (SETTINGS: the config's ``design`` and ``fit`` sections as JSON, validated)."""
+    (SETTINGS: the config's ``design`` and ``fit`` sections, and with the Monte Carlo's
+    envelope its ``montecarlo`` section, as JSON, validated)."""
     import json
     import sys
 

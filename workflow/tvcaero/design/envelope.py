@@ -4,7 +4,8 @@ From a flight (:func:`from_trace`): the powered phase of a recorded flight (thru
 fraction of its peak, Mach above a floor), each step weighted by its duration (``time``) or by
 its duration times the dynamic pressure (``dynamic_pressure``, the loads' scale), binned on a
 regular (α, Mach) grid so that the file and the design's matrices stay small (the weight of a
-bin is the sum of its steps'; its point is their weighted mean). From a box in config
+bin is the sum of its steps'; its point is their weighted mean). From several flights
+(:func:`pool`): each flight's points, each flight with an equal share. From a box in config
 (:func:`from_box`): a uniform grid of equal weights. Weights sum to 1. α is the total angle of
 attack [deg] (≥ 0: the models are odd or even in α), Mach the freestream Mach number [-].
 """
@@ -83,6 +84,20 @@ def from_trace(
     mean_a = np.bincount(which, w * a, len(cells)) / total
     mean_m = np.bincount(which, w * m, len(cells)) / total
     return Envelope(mean_a, mean_m, total / total.sum(), source)
+
+
+def pool(envelopes: list[Envelope], source: str) -> Envelope:
+    """The union of the points of `envelopes` (each flight's, binned on its own), each
+    envelope's weights scaled by 1/len(envelopes): every flight has an equal total weight."""
+    if not envelopes:
+        raise ValueError("pooling needs at least one envelope")
+    share = 1.0 / len(envelopes)
+    return Envelope(
+        np.concatenate([e.alpha_deg for e in envelopes]),
+        np.concatenate([e.mach for e in envelopes]),
+        np.concatenate([e.weight * share for e in envelopes]),
+        source,
+    )
 
 
 def from_box(alpha_deg: tuple[float, float], mach: tuple[float, float], points: int = 21,

@@ -1,4 +1,5 @@
-"""config ``design`` (schema-validated) as typed settings: where the envelope comes from, the
+"""config ``design`` (schema-validated; with ``design.envelope.source: montecarlo`` also
+``montecarlo.roughness``) as typed settings: where the envelope comes from, the
 feasible region and the design's settings; a ConfigError with the key's file and line for what
 the schema cannot check (a range whose ends are reversed, a region beyond the fits' α)."""
 
@@ -14,8 +15,10 @@ from .suggest import DesignSettings, Region
 @dataclass(frozen=True)
 class EnvelopeSource:
     """Where the envelope comes from: ``flight`` (the closed-loop TVC flight in a crosswind
-    [m/s], its powered steps above `min_mach`, weighted as `weighting`) or ``box``
-    (α [deg] × Mach)."""
+    [m/s], its powered steps above `min_mach`, weighted as `weighting`), ``montecarlo`` (the
+    first `flights` rows of the Monte Carlo's `runs`, re-flown in its wind of surface
+    roughness `roughness` [m], None: the Monte Carlo's default; weighted as the flight's,
+    each flight an equal share) or ``box`` (α [deg] × Mach)."""
 
     source: str = "flight"
     crosswind: float = 10.0
@@ -23,6 +26,9 @@ class EnvelopeSource:
     min_mach: float = 0.1
     alpha_deg: tuple[float, float] = (0.0, 10.0)
     mach: tuple[float, float] = (0.2, 0.7)
+    flights: int = 5
+    runs: str = "fits/montecarlo/runs.csv"
+    roughness: float | None = None
 
 
 @dataclass(frozen=True)
@@ -47,8 +53,14 @@ def read_design(config: dict[str, Any], at=str) -> DesignConfig:
     section = config.get("design", {})
     env = section.get("envelope", {})
     feasible = section.get("feasible", {})
+    source = env.get("source", "flight")
+    roughness = None
+    if source == "montecarlo":  # the wind the Monte Carlo's rows were flown in
+        from ..control.montecarlo import read_config as read_montecarlo
+
+        roughness = read_montecarlo(config.get("montecarlo", {}), at).roughness
     envelope = EnvelopeSource(
-        source=env.get("source", "flight"),
+        source=source,
         crosswind=to_si(
             env.get("crosswind", "10 m/s"), "velocity", at("design.envelope.crosswind")
         ),
@@ -56,6 +68,9 @@ def read_design(config: dict[str, Any], at=str) -> DesignConfig:
         min_mach=float(env.get("min_mach", 0.1)),
         alpha_deg=_range(env.get("alpha_deg", [0, 10]), at("design.envelope.alpha_deg")),
         mach=_range(env.get("mach", [0.2, 0.7]), at("design.envelope.mach")),
+        flights=int(env.get("flights", 5)),
+        runs=str(env.get("runs", "fits/montecarlo/runs.csv")),
+        roughness=roughness,
     )
     region = Region(
         alpha_deg=_range(feasible.get("alpha_deg", [0.5, 15]), at("design.feasible.alpha_deg")),

@@ -80,7 +80,7 @@ def _recorded(records: list) -> Iterator[None]:
 
 
 def montecarlo_records(
-    coefficients: str | Path, vehicle: str | Path, runs: str | Path, flights: int, roughness
+    coefficients: str | Path, vehicle: str | Path, runs: str | Path, flights: int, roughness: float
 ) -> list:
     """The records of the first `flights` rows of the Monte Carlo's `runs` (runs.csv), each
     re-flown from the row alone (its drawn model, mass, motor, actuator, wind and

@@ -58,12 +58,12 @@ import numpy as np
 
 from ..errors import ConfigError
 from ..export.jsbsim import write_root
-from ..export.vehicle import read_vehicle
+from ..export.vehicle import Vehicle, read_vehicle
 from ..files import write_atomic
 from ..model import AeroModel
 from .closed_loop import Plan, plan, setup
 from .fcs import Wind, wind_system
-from .flight import COAST_COLUMNS, OUTCOME_COLUMNS, Outcome, fly, outcome
+from .flight import COAST_COLUMNS, OUTCOME_COLUMNS, Outcome, Setup, fly, outcome
 
 STATIC = ("CL", "CD", "CM")  # the static coefficients drawn
 
@@ -363,6 +363,23 @@ def fly_row(
     """The outcomes of the flight of `row`'s draws (a copy of `row` with them added); the
     drawn `model`, or (re-flying a row alone) the model rebuilt from the row's parameters and
     the coefficients `document`."""
+    with row_flight(p, row, source, roughness, model, document) as (s, flown):
+        result = outcome(fly(s), flown.tvc, p.reference, p.model)
+    return {**row, **{k: _digits(v) for k, v in asdict(result).items()}}
+
+
+@contextmanager
+def row_flight(
+    p: Plan,
+    row: dict[str, Any],
+    source: str,
+    roughness: float,
+    model: AeroModel | None = None,
+    document: dict | None = None,
+) -> Iterator[tuple[Setup, Vehicle]]:
+    """For the block: the set-up of the flight of `row`'s draws, ready to :func:`fly` (its
+    root in a temporary folder, removed after the block), and the dispersed vehicle it flies
+    (:func:`fly_row`'s model and arguments)."""
     if model is None:
         model = _model_of(document or dict(p.model.document), row, source)
     spec, tvc = p.spec, p.spec.tvc
@@ -395,17 +412,18 @@ def fly_row(
             model, flown, directory, source,
             controller=p.controller, systems=(wind_system(wind),), motor_scale=motor,
         )  # fmt: skip
-        s = setup(
-            p,
-            True,
-            root=directory,
-            wind=(0.0, 0.0),  # the wind system's
-            misalignment=(_si(row, "misalignment_pitch"), _si(row, "misalignment_yaw")),
-            columns=OUTCOME_COLUMNS,
-            coast=COAST_COLUMNS,
+        yield (
+            setup(
+                p,
+                True,
+                root=directory,
+                wind=(0.0, 0.0),  # the wind system's
+                misalignment=(_si(row, "misalignment_pitch"), _si(row, "misalignment_yaw")),
+                columns=OUTCOME_COLUMNS,
+                coast=COAST_COLUMNS,
+            ),
+            flown,
         )
-        result = outcome(fly(s), flown.tvc, p.reference, p.model)
-    return {**row, **{k: _digits(v) for k, v in asdict(result).items()}}
 
 
 #: The outcome columns of runs.csv (:class:`~.flight.Outcome`'s fields).

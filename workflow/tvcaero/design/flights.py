@@ -8,8 +8,6 @@ flight (:func:`tvcaero.design.envelope.pool`)."""
 from __future__ import annotations
 
 import tempfile
-from collections.abc import Iterator
-from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
@@ -59,36 +57,18 @@ def flight_envelope(
     )
 
 
-@contextmanager
-def _recorded(records: list) -> Iterator[None]:
-    """In the block, every flight :func:`~tvcaero.control.montecarlo.fly_row` flies appends
-    its record to `records` (fly_row returns the outcomes only: its module's ``fly`` is
-    wrapped for the block, and restored after it)."""
-    from ..control import montecarlo
-
-    fly = montecarlo.fly
-
-    def recording(setup):
-        records.append(fly(setup))
-        return records[-1]
-
-    montecarlo.fly = recording
-    try:
-        yield
-    finally:
-        montecarlo.fly = fly
-
-
 def montecarlo_records(
     coefficients: str | Path, vehicle: str | Path, runs: str | Path, flights: int, roughness: float
 ) -> list:
     """The records of the first `flights` rows of the Monte Carlo's `runs` (runs.csv), each
     re-flown from the row alone (its drawn model, mass, motor, actuator, wind and
-    misalignment) as :func:`~tvcaero.control.montecarlo.fly_row` flies it, the wind's
+    misalignment) as :func:`~tvcaero.control.montecarlo.fly_row` flies it
+    (:func:`~tvcaero.control.montecarlo.row_flight`), the wind's
     surface roughness `roughness` [m] (config ``montecarlo.roughness``); a ConfigError naming
     the file when it is missing or holds fewer rows."""
     from ..control import montecarlo, require_extra
     from ..control.closed_loop import plan
+    from ..control.flight import fly
     from ..export.vehicle import read_vehicle
     from ..model import AeroModel
 
@@ -104,14 +84,14 @@ def montecarlo_records(
             f"{runs}: {len(rows)} flights, fewer than design.envelope.flights = {flights}"
         )
     require_extra()
-    records: list = []
+    records = []
     model = AeroModel.from_json(coefficients)
-    with tempfile.TemporaryDirectory() as directory, _recorded(records):
+    with tempfile.TemporaryDirectory() as directory:
         p = plan(model, read_vehicle(vehicle), directory, str(coefficients))
         for row in rows:
             draws = {k: v for k, v in row.items() if k not in montecarlo.OUTCOMES}
-            montecarlo.fly_row(p, draws, str(coefficients), roughness)
-    assert len(records) == len(rows), "one flight per row"
+            with montecarlo.row_flight(p, draws, str(coefficients), roughness) as (s, _):
+                records.append(fly(s))
     return records
 
 

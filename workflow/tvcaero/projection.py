@@ -40,6 +40,8 @@ _TIGHT_GRID = np.unique(
     np.concatenate([np.geomspace(T_MIN, 0.02, 64), np.linspace(0.02, 1.0, 397)])
 )
 _GOLDEN_STEPS, _TIGHT_GOLDEN_STEPS = 60, 90
+#: The grid of t on which the profile intervals are searched (:mod:`tvcaero.uncertainty`).
+PROFILE_GRID = _TIGHT_GRID
 #: The largest relative gap of a solve's sum of squares to the tight re-solve's that counts as
 #: converged.
 GAP_TOLERANCE = 1e-8
@@ -235,14 +237,8 @@ def _linear(spec, independent, targets, weights, index, value, t, linear):
     the linear parameters (rows × trials × linear) and the sums of squares (rows × trials).
     A held linear parameter's column times its value is subtracted and the column dropped."""
     names = spec.parameters
-    b = b_of(t)[..., None]  # rows × trials × 1
-    arguments = {k: np.asarray(v, float) for k, v in independent.items()}
-    alpha = arguments.get("alpha", np.zeros(targets.shape[1]))
-    mach = arguments.get("mach", np.zeros(targets.shape[1]))
     shape = (*t.shape, targets.shape[1])
-    columns = np.stack(
-        [np.broadcast_to(c, shape) for c in spec.basis(alpha, mach, b)], axis=-1
-    )  # rows × trials × cases × linear
+    columns = _columns(spec, independent, t, targets.shape[1])  # rows × trials × cases × linear
     y = np.broadcast_to(targets[:, None, :], shape).copy()
     held_linear = np.array([names[i] in spec.linear if i >= 0 else False for i in index])
     keep = np.ones((len(targets), len(linear)), bool)
@@ -261,3 +257,31 @@ def _linear(spec, independent, targets, weights, index, value, t, linear):
     residual = np.einsum("rtnk,rtk->rtn", design, coefficients) - rhs
     cost = np.einsum("rtn,rtn->rt", residual, residual)
     return coefficients * keep[:, None, :], cost
+
+
+def _columns(spec, independent, t, n: int) -> np.ndarray:
+    """The linear parameters' columns at each trial t (any shape): t's shape × n cases × linear."""
+    b = b_of(t)[..., None]
+    arguments = {k: np.asarray(v, float) for k, v in independent.items()}
+    alpha = arguments.get("alpha", np.zeros(n))
+    mach = arguments.get("mach", np.zeros(n))
+    shape = (*np.shape(t), n)
+    return np.stack([np.broadcast_to(c, shape) for c in spec.basis(alpha, mach, b)], axis=-1)
+
+
+def conditional(spec: ModelSpec, independent: Mapping[str, np.ndarray], data, t):
+    """The unweighted least squares of `spec`'s linear parameters to `data` with its
+    denominator parameter at B = 1/t − 1, at each trial of `t` (1-D): the coefficients (trials
+    × linear, ``spec.linear`` order), the sums of squares (trials) and the diagonal of
+    (XᵀX)⁻¹ (trials × linear), X the design at t; the columns are scaled to unit norm for the
+    pseudo-inverse, as in the solves."""
+    data = np.asarray(data, float)
+    design = _columns(spec, independent, np.asarray(t, float), data.size)
+    norm = np.linalg.norm(design, axis=1)  # trials × linear
+    scale = np.where(norm > 0, norm, 1.0)
+    with np.errstate(invalid="ignore", over="ignore"):
+        pseudo = np.linalg.pinv(design / scale[:, None, :])  # trials × linear × cases
+    coefficients = pseudo @ data / scale
+    residual = np.einsum("tnk,tk->tn", design, coefficients) - data
+    variance = np.einsum("tkn,tkn->tk", pseudo, pseudo) / scale**2
+    return coefficients, np.einsum("tn,tn->t", residual, residual), variance

@@ -77,6 +77,9 @@ _PROFILE_GRID = np.array([0.5, 1, 1.5, 2, 2.5, 3, 4, 6, 10, 20, 50.0])
 #: as well as any, are kept and counted in the log.
 _PROFILE_ITERATIONS, _BOOTSTRAP_ITERATIONS = 400, 100
 _EPS_ROOT = math.sqrt(np.finfo(float).eps)
+#: An end of an exact profile interval found at B = B_MAX that moves by more than _MOVING of its
+#: distance from the value when t = 1/(1 + B) is divided by 1/_BEYOND is open (None).
+_MOVING, _BEYOND = 1e-3, 0.1
 
 Interval = tuple[float | None, float | None]
 
@@ -159,10 +162,14 @@ def profile_intervals(spec, independent, data, values, bounds, steps):
     best = np.array([values[p] for p in names], float)
     low, high = (np.array([bounds[p][i] for p in names]) for i in (0, 1))
     residual = evaluate_many(spec, independent, best[None, :])[0] - data
-    held = sum(best[j] in (low[j], high[j]) for j in range(len(names)))
-    nfree = data.size - (len(names) - held)  # a parameter at its bound is not free
-    ratio = variance_ratio(spec, independent, data, best, high)
+    held = np.array([best[j] in (low[j], high[j]) for j in range(len(names))])
+    nfree = data.size - (len(names) - held.sum())  # a parameter at its bound is not free
+    ratio = variance_ratio(spec, independent, data, best, high, held)
     rise = stats.f.ppf(CONFIDENCE, 1, nfree) / nfree
+    if projection.applies(spec):
+        limits = float(residual @ residual) * (1.0 + ratio * rise)
+        out, closed = exact_profile_intervals(spec, independent, data, values, bounds, limits)
+        return out, closed, projection.Convergence(0, 0, 0.0)
     threshold = float(residual @ residual) * (1.0 + np.repeat(ratio, 2) * rise)  # per ray
     scale = np.array([steps.get(p) or max(0.2 * abs(values[p]), 1e-3) for p in names])
     rays = [(j, d) for j in range(len(names)) for d in (-1.0, 1.0)]
@@ -207,7 +214,7 @@ def profile_intervals(spec, independent, data, values, bounds, steps):
     return out, closed, convergence
 
 
-def variance_ratio(spec: ModelSpec, independent, data, best, high) -> np.ndarray:
+def variance_ratio(spec: ModelSpec, independent, data, best, high, held=None) -> np.ndarray:
     """Per parameter, c = (the variance of the unweighted least-squares estimate under the
     relative error model, Var y_i = σ²·f_i²) / (the variance s²·[(JᵀJ)⁻¹] that the unweighted
     F-test assumes, constant Var y_i): with H = (JᵀJ)⁻¹,
@@ -219,19 +226,136 @@ def variance_ratio(spec: ModelSpec, independent, data, best, high) -> np.ndarray
     σ² estimated from the relative residuals on the same n − k as s²). The profile's threshold
     rise is scaled by c (:func:`profile_intervals`): for a model linear in its parameters that
     interval is exactly the estimate ± t·√(c_p·s²·H_pp), the Student-t interval with the
-    estimate's variance under relative errors. 1 where JᵀJ is singular or the fit exact."""
+    estimate's variance under relative errors. Where JᵀJ is singular and parameters are `held`
+    at a bound (C_M's optimum at B = B_MAX, where A/(B + √(1 − M²)) and D·α are nearly one
+    term), the ratios of the free parameters come from their own columns (the fit with the
+    held ones fixed) and a held parameter takes the largest of them (its own variance does not
+    exist there; in a re-simulation of the example, tests/test_coverage.py, the ratio 1 taken
+    before covered the truth in 36 % of those data sets). 1 where the fit is exact or no
+    Jacobian is regular."""
     fitted = evaluate_many(spec, independent, best[None, :])[0]
     residual = data - fitted
     jacobian = _jacobian(spec, independent, best[None, :], fitted[None, :], high)[0].T
-    normal = jacobian.T @ jacobian
     sse = float(residual @ residual)
-    keep = fitted != 0
-    if sse == 0 or not keep.all() or np.linalg.cond(normal) > 1e14:
-        return np.ones(len(spec.parameters))
-    inverse = np.linalg.inv(normal)
-    sandwich = inverse @ (jacobian.T * fitted**2) @ jacobian @ inverse
+    ones = np.ones(len(spec.parameters))
+    if sse == 0 or not (fitted != 0).all():
+        return ones
     relative = float(np.sum((residual / fitted) ** 2))
-    return np.diag(sandwich) * relative / (np.diag(inverse) * sse)
+    ratio = _sandwich_ratio(jacobian, fitted)
+    if ratio is not None:
+        return ratio * relative / sse
+    free = ~np.asarray(held, bool) if held is not None else np.ones(ones.size, bool)
+    if free.all() or not free.any():
+        return ones
+    ratio = _sandwich_ratio(jacobian[:, free], fitted)
+    if ratio is None:
+        return ones
+    out = np.full(ones.size, float(np.max(ratio)))
+    out[free] = ratio
+    return out * relative / sse
+
+
+def _sandwich_ratio(jacobian, fitted) -> np.ndarray | None:
+    """diag(H·Jᵀ diag(f²) J·H) / diag(H), H = (JᵀJ)⁻¹ (columns scaled to unit norm, which the
+    ratio does not depend on); None if JᵀJ is singular (condition above 1e14 when scaled)."""
+    scale = np.linalg.norm(jacobian, axis=0)
+    if not np.all(scale > 0):
+        return None
+    scaled = jacobian / scale
+    normal = scaled.T @ scaled
+    if np.linalg.cond(normal) > 1e14:
+        return None
+    inverse = np.linalg.inv(normal)
+    sandwich = inverse @ (scaled.T * fitted**2) @ scaled @ inverse
+    return np.diag(sandwich) / np.diag(inverse)
+
+
+def exact_profile_intervals(spec, independent, data, values, bounds, thresholds):
+    """The 95 % profile intervals of a built-in candidate, exactly (variable projection): with
+    its denominator parameter at B = 1/t − 1 the model is linear in the others, so B's profile
+    is the conditional sum of squares S(t), and a linear parameter θ's profile is
+    min_t [S(t) + (θ − θ̂(t))²/V(t)], V(t) = [(XᵀX)⁻¹]_θθ at t: its set below the threshold T
+    is the union over t of θ̂(t) ± √((T − S(t))·V(t)). Per parameter (its threshold of
+    `thresholds`), the connected set of t around the optimum with S(t) ≤ T is found on
+    :data:`tvcaero.projection.PROFILE_GRID` with its ends where S crosses T (Brent's root),
+    and a linear parameter's ends are the extremes of θ̂(t) ± √((T − S(t))·V(t)) over that
+    set (the grid's best, refined by Brent's bounded minimisation on its neighbours). Where the
+    set reaches B = B_MAX (the B → ∞ valley): B's upper end is None (no limit), and a linear
+    parameter's end found there is None if it still moves there (by more than
+    :data:`_MOVING` of its distance from the value when t falls by :data:`_BEYOND`: it would go
+    on as B → ∞, A and D of Eq 6), else its value (C of Eq 6 tends to a limit), and in both
+    cases not closed; an end at B = 0 is that bound. A model without a denominator is linear:
+    θ̂ ± √((T − S)·V). The intervals and, per parameter, whether both ends are crossings
+    inside the bounds (closed)."""
+    from scipy import optimize
+
+    names, linear = spec.parameters, spec.linear
+    out, closed = {}, {}
+    if spec.denominator is None:
+        coefficients, sse, variance = projection.conditional(spec, independent, data, [1.0])
+        for j, p in enumerate(linear):
+            width = math.sqrt(max(thresholds[names.index(p)] - sse[0], 0.0) * variance[0, j])
+            out[p] = (float(coefficients[0, j] - width), float(coefficients[0, j] + width))
+            closed[p] = True
+        return out, closed
+
+    def sse_at(t):
+        return projection.conditional(spec, independent, data, [t])[1][0]
+
+    t_best = float(projection.t_of(values[spec.denominator]))
+    grid = np.unique(np.append(projection.PROFILE_GRID, t_best))
+    coefficients, sse, variance = projection.conditional(spec, independent, data, grid)
+    at = int(np.searchsorted(grid, t_best))
+    for p, limit in zip(names, thresholds, strict=True):
+        below = sse <= limit
+        below[at] = True  # the optimum (its S is the threshold's base)
+        ends = []  # the set's ends in t: (t, True if S crosses the threshold there)
+        for step in (-1, 1):
+            i = at
+            while 0 <= i + step < grid.size and below[i + step]:
+                i += step
+            if not 0 <= i + step < grid.size:
+                ends.append((float(grid[i]), False))
+            else:
+                pair = sorted((grid[i], grid[i + step]))
+                root = optimize.brentq(lambda t: sse_at(t) - limit, *pair, xtol=1e-15)
+                ends.append((float(root), True))
+        (t_low, crossed_low), (t_high, crossed_high) = ends
+        if p == spec.denominator:  # B = 1/t − 1 falls with t
+            upper = float(projection.b_of(t_low)) if crossed_low else None
+            lower = float(projection.b_of(t_high)) if crossed_high else bounds[p][0]
+            out[p], closed[p] = (lower, upper), crossed_low and crossed_high
+            continue
+        j = linear.index(p)
+        inside = (grid > t_low) & (grid < t_high)
+        candidates = np.concatenate([[t_low], grid[inside], [t_high]])
+        found, sides = [], []
+        for sign in (-1.0, 1.0):
+
+            def end(t, sign=sign):
+                c, s, v = (x[0] for x in projection.conditional(spec, independent, data, [t]))
+                return float(c[j] + sign * math.sqrt(max(limit - s, 0.0) * v[j]))
+
+            value = np.array([end(t) for t in candidates])
+            k = int(np.argmax(sign * value))
+            t_end, v_end = candidates[k], value[k]
+            beyond = k == 0 and not crossed_low  # the set's extreme at B = B_MAX
+            bracket = candidates[max(k - 1, 0)], candidates[min(k + 1, candidates.size - 1)]
+            if bracket[1] > bracket[0]:  # the extreme may lie next to an end of the set
+                refined = optimize.minimize_scalar(
+                    lambda t, sign=sign: -sign * end(t), method="bounded", bounds=bracket,
+                    options={"xatol": 1e-14},
+                )  # fmt: skip
+                if -refined.fun * sign > v_end * sign:
+                    t_end, v_end = refined.x, -refined.fun * sign
+            moving = beyond and abs(end(t_end * _BEYOND) - v_end) > _MOVING * abs(
+                v_end - values[p]
+            )
+            found.append(None if moving else float(v_end))
+            sides.append(not beyond)
+        out[p] = (found[0], found[1])
+        closed[p] = all(sides)
+    return out, closed
 
 
 def _profile_costs(spec, independent, data, start, bounds, rays, held):

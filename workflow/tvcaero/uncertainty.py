@@ -10,12 +10,16 @@ unweighted least squares on the coefficients as :mod:`tvcaero.fitting` does it.
   with its rise scaled by :func:`variance_ratio` c: the fit is unweighted, as the paper's, but
   the errors are relative, and the unscaled F-test covered C_L's A and B 85–87 % of the time in
   a re-simulation of the example). Unlike the linearised standard error it
-  follows the curved, correlated valleys of the Prandtl–Glauert fits. An end not reached within
-  the parameter's bound is the bound; one not reached within 50 standard errors (S stays flat)
-  is None. n counts the informative cases and k the free parameters (one held at its bound is
-  not). A parameter is *identifiable* when its profile crosses the threshold inside its bounds
-  on both sides, *significant* when its interval excludes 0 (two questions: a small linear term
-  can be identifiable and not significant).
+  follows the curved, correlated valleys of the Prandtl–Glauert fits. For a built-in candidate
+  the profile is exact (:func:`exact_profile_intervals`, variable projection: the searched
+  profile, whose steps in standard errors missed the ends of C_M's valley, covered Eq 6's A
+  86 % of the time); for a user expression it is searched (:func:`profile_intervals`). An end
+  not reached within the parameter's bound is the bound; one the data set no limit to (B → ∞
+  reached; for a user expression not within 50 standard errors) is None. n counts the
+  informative cases and k the free parameters (one held at its bound is not). A parameter is
+  *identifiable* when its profile crosses the threshold inside its bounds on both sides,
+  *significant* when its interval excludes 0 (two questions: a small linear term can be
+  identifiable and not significant).
 - **Ensemble.** A joint residual bootstrap (model-based resampling with modified residuals,
   Davison & Hinkley, *Bootstrap Methods and their Application*, 1997, Sec. 6.2.3, here with
   the Jacobian at the optimum in place of the design matrix, on the relative scale of the
@@ -59,8 +63,12 @@ INTERVAL_METHOD = (
     "profile likelihood: the parameter held, the others refitted; ends where the sum of squares "
     "reaches S0*(1 + c*F(0.95; 1, n - k)/(n - k)), the F-test of lmfit's conf_interval with its "
     "rise scaled by c, the parameter's variance under relative errors (Var y = sigma^2 f^2, the "
-    "sandwich of the unweighted fit) over the constant-variance s^2 (J^T J)^-1; an end at a "
-    "bound is that bound, null where the data set no limit"
+    "sandwich of the unweighted fit) over the constant-variance s^2 (J^T J)^-1 (at an optimum "
+    "with a singular J^T J, a parameter at its bound, the free parameters' own, and the largest "
+    "of them for the held one); exact for the built-in candidates (with B fixed the others are "
+    "linear: B's profile is the conditional sum of squares, a linear parameter's the union over "
+    "B of its conditional intervals); an end at a bound is that bound, null where the data set "
+    "no limit (B -> infinity reached)"
 )
 ENSEMBLE_METHOD = (
     "joint residual bootstrap: each fitted value times 1 + a relative residual (y - f)/f, "
@@ -151,8 +159,9 @@ def profile_intervals(spec, independent, data, values, bounds, steps):
     """The 95 % profile-likelihood interval of each parameter (module docstring); whether each
     closes (crosses the threshold inside the bounds on both sides); the refits' convergence.
 
-    The profile is searched outward from the optimum over :data:`_PROFILE_GRID` standard
-    errors (clipped to the bounds), each point's refit starting from the last one's; the
+    Exact for a built-in candidate (:func:`exact_profile_intervals`; no refits to count). For a
+    user expression the profile is searched outward from the optimum over :data:`_PROFILE_GRID`
+    standard errors (clipped to the bounds), each point's refit starting from the last one's; the
     crossing is bracketed three times more on grids 8 times finer and interpolated linearly.
     The parameters and directions still searching are refitted together (:func:`refit_many`).
     """
@@ -287,8 +296,6 @@ def exact_profile_intervals(spec, independent, data, values, bounds, thresholds)
     cases not closed; an end at B = 0 is that bound. A model without a denominator is linear:
     θ̂ ± √((T − S)·V). The intervals and, per parameter, whether both ends are crossings
     inside the bounds (closed)."""
-    from scipy import optimize
-
     names, linear = spec.parameters, spec.linear
     out, closed = {}, {}
     if spec.denominator is None:
@@ -298,64 +305,79 @@ def exact_profile_intervals(spec, independent, data, values, bounds, thresholds)
             out[p] = (float(coefficients[0, j] - width), float(coefficients[0, j] + width))
             closed[p] = True
         return out, closed
-
-    def sse_at(t):
-        return projection.conditional(spec, independent, data, [t])[1][0]
-
+    problem = (spec, independent, data)
     t_best = float(projection.t_of(values[spec.denominator]))
     grid = np.unique(np.append(projection.PROFILE_GRID, t_best))
-    coefficients, sse, variance = projection.conditional(spec, independent, data, grid)
-    at = int(np.searchsorted(grid, t_best))
+    sse = projection.conditional(*problem, grid)[1]
     for p, limit in zip(names, thresholds, strict=True):
-        below = sse <= limit
-        below[at] = True  # the optimum (its S is the threshold's base)
-        ends = []  # the set's ends in t: (t, True if S crosses the threshold there)
-        for step in (-1, 1):
-            i = at
-            while 0 <= i + step < grid.size and below[i + step]:
-                i += step
-            if not 0 <= i + step < grid.size:
-                ends.append((float(grid[i]), False))
-            else:
-                pair = sorted((grid[i], grid[i + step]))
-                root = optimize.brentq(lambda t: sse_at(t) - limit, *pair, xtol=1e-15)
-                ends.append((float(root), True))
-        (t_low, crossed_low), (t_high, crossed_high) = ends
+        (t_low, crossed_low), (t_high, crossed_high) = _t_set(problem, grid, sse, t_best, limit)
         if p == spec.denominator:  # B = 1/t − 1 falls with t
             upper = float(projection.b_of(t_low)) if crossed_low else None
             lower = float(projection.b_of(t_high)) if crossed_high else bounds[p][0]
             out[p], closed[p] = (lower, upper), crossed_low and crossed_high
             continue
-        j = linear.index(p)
         inside = (grid > t_low) & (grid < t_high)
         candidates = np.concatenate([[t_low], grid[inside], [t_high]])
-        found, sides = [], []
-        for sign in (-1.0, 1.0):
-
-            def end(t, sign=sign):
-                c, s, v = (x[0] for x in projection.conditional(spec, independent, data, [t]))
-                return float(c[j] + sign * math.sqrt(max(limit - s, 0.0) * v[j]))
-
-            value = np.array([end(t) for t in candidates])
-            k = int(np.argmax(sign * value))
-            t_end, v_end = candidates[k], value[k]
-            beyond = k == 0 and not crossed_low  # the set's extreme at B = B_MAX
-            bracket = candidates[max(k - 1, 0)], candidates[min(k + 1, candidates.size - 1)]
-            if bracket[1] > bracket[0]:  # the extreme may lie next to an end of the set
-                refined = optimize.minimize_scalar(
-                    lambda t, sign=sign: -sign * end(t), method="bounded", bounds=bracket,
-                    options={"xatol": 1e-14},
-                )  # fmt: skip
-                if -refined.fun * sign > v_end * sign:
-                    t_end, v_end = refined.x, -refined.fun * sign
-            moving = beyond and abs(end(t_end * _BEYOND) - v_end) > _MOVING * abs(
-                v_end - values[p]
-            )
-            found.append(None if moving else float(v_end))
-            sides.append(not beyond)
-        out[p] = (found[0], found[1])
-        closed[p] = all(sides)
+        ends = [
+            _linear_end(problem, linear.index(p), values[p], limit, sign, candidates, crossed_low)
+            for sign in (-1.0, 1.0)
+        ]
+        out[p] = tuple(None if moving else value for value, _, moving in ends)
+        closed[p] = not any(beyond for _, beyond, _ in ends)
     return out, closed
+
+
+def _t_set(problem, grid, sse, t_best, limit):
+    """The ends of the connected set of t around `t_best` where S(t) ≤ `limit` (S on `grid`
+    given as `sse`), each as (t, True where S crosses the limit there: Brent's root on the
+    bracketing grid points; False at an end of the grid)."""
+    from scipy import optimize
+
+    below = sse <= limit
+    at = int(np.searchsorted(grid, t_best))
+    below[at] = True  # the optimum (its S is the threshold's base)
+    ends = []
+    for step in (-1, 1):
+        i = at
+        while 0 <= i + step < grid.size and below[i + step]:
+            i += step
+        if not 0 <= i + step < grid.size:
+            ends.append((float(grid[i]), False))
+            continue
+        pair = sorted((grid[i], grid[i + step]))
+        root = optimize.brentq(
+            lambda t: projection.conditional(*problem, [t])[1][0] - limit, *pair, xtol=1e-15
+        )
+        ends.append((float(root), True))
+    return ends
+
+
+def _linear_end(problem, j, fitted, limit, sign, candidates, crossed_low):
+    """The end (`sign` −1 lower, +1 upper) of linear parameter j's profile set below `limit`:
+    the extreme of θ̂(t) ± √((T − S(t))·V(t)) over `candidates` (the t set's ends and the grid
+    inside), refined by Brent's bounded search on the best one's neighbours; whether it lies at
+    B = B_MAX (the lowest t, not a crossing), and then whether it still moves there, relative
+    to its distance from the `fitted` value (:func:`exact_profile_intervals`). (value, beyond,
+    moving)."""
+    from scipy import optimize
+
+    def end(t):
+        c, s, v = (x[0] for x in projection.conditional(*problem, [t]))
+        return float(c[j] + sign * math.sqrt(max(limit - s, 0.0) * v[j]))
+
+    value = np.array([end(t) for t in candidates])
+    k = int(np.argmax(sign * value))
+    t_end, v_end = candidates[k], value[k]
+    beyond = k == 0 and not crossed_low  # the set's extreme at B = B_MAX
+    bracket = candidates[max(k - 1, 0)], candidates[min(k + 1, candidates.size - 1)]
+    if bracket[1] > bracket[0]:  # the extreme may lie next to an end of the set
+        refined = optimize.minimize_scalar(
+            lambda t: -sign * end(t), method="bounded", bounds=bracket, options={"xatol": 1e-14}
+        )
+        if -refined.fun * sign > v_end * sign:
+            t_end, v_end = refined.x, -refined.fun * sign
+    moving = beyond and abs(end(t_end * _BEYOND) - v_end) > _MOVING * abs(v_end - fitted)
+    return float(v_end), beyond, moving
 
 
 def _profile_costs(spec, independent, data, start, bounds, rays, held):

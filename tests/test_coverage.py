@@ -179,28 +179,8 @@ def test_the_summary_is_that_of_the_runs(recorded, name):
     assert summary(block["runs"], name) == block["summary"]
 
 
-#: What the method does not yet cover to 95 % within the tolerance, measured in the file and
-#: explained in docs/uncertainty.md: strict, so a fix that makes one pass must take it out.
-SHORT_OF_95 = {
-    ("CM", p): "Eq 6 on the example's grid: about 1 data set in 6 has its optimum in the B -> "
-    "infinity valley (B at B_MAX), where the profile crosses the threshold far from the truth "
-    "(B near 10, not 0.577): the F calibration of the likelihood ratio fails where A, B and D "
-    "are nearly confounded"
-    for p in ("A", "B", "D")
-}
-
-
-def _coverage_cases(kinds):
-    return [
-        pytest.param(*case, marks=pytest.mark.xfail(strict=True, reason=SHORT_OF_95[case]))
-        if case in SHORT_OF_95
-        else case
-        for case in kinds
-    ]
-
-
 @pytest.mark.parametrize(
-    ("name", "parameter"), _coverage_cases([(n, p) for n in NAMES for p in MODELS[n].parameters])
+    ("name", "parameter"), [(n, p) for n in NAMES for p in MODELS[n].parameters]
 )
 def test_95_percent_intervals_cover_95_percent(recorded, name, parameter):
     block = recorded["coefficients"][name]
@@ -209,7 +189,7 @@ def test_95_percent_intervals_cover_95_percent(recorded, name, parameter):
 
 
 @pytest.mark.parametrize(
-    ("name", "kind"), _coverage_cases([(n, k) for n in NAMES for k in ("confidence", "prediction")])
+    ("name", "kind"), [(n, k) for n in NAMES for k in ("confidence", "prediction")]
 )
 def test_95_percent_bands_cover_95_percent(recorded, name, kind):
     block = recorded["coefficients"][name]
@@ -217,8 +197,8 @@ def test_95_percent_bands_cover_95_percent(recorded, name, kind):
     assert abs(coverage - 0.95) <= tolerance(len(block["runs"])), (name, kind, coverage)
 
 
-@pytest.mark.parametrize(("name", "kind"), _coverage_cases([(n, "pit") for n in NAMES]))
-def test_leave_one_out_pit_is_uniform(recorded, name, kind):
+@pytest.mark.parametrize("name", NAMES)
+def test_leave_one_out_pit_is_uniform(recorded, name):
     """The independent PITs (one per data set): a Kolmogorov–Smirnov test against the uniform
     does not reject at 1 %, and their central 95 % (PIT in [0.025, 0.975], the leave-one-out
     prediction band) holds 95 % within the binomial tolerance."""

@@ -247,6 +247,55 @@ def test_intervals_match_a_brute_force_profile(name):
                 assert end == pytest.approx(expected, abs=1e-4 * sigma), (p, direction)
 
 
+def _valley_data() -> np.ndarray:
+    """C_M data of tests/test_coverage.py's simulation 0: Table 2 with relative Gaussian errors
+    of σ = 0.758 %·√(π/2) (seed [21, 0]), whose optimum is in the B → ∞ valley."""
+    errors = np.random.default_rng([21, 0]).standard_normal((2, 18))[0]
+    return paper_cm(ALPHA, MACH, **TABLE2["CM"]) * (1 + 0.00758 * math.sqrt(math.pi / 2) * errors)
+
+
+def _free_ratio(values, data):
+    """The variance ratio of A, C, D with B fixed at its value (Eq 6 linear in them there):
+    the sandwich of the linear least squares under relative errors over s²·(XᵀX)⁻¹."""
+    keep = ALPHA != 0
+    a, m = ALPHA[keep], MACH[keep]
+    x = np.column_stack([a / (values["B"] + np.sqrt(1 - m**2)), a * np.abs(a), a])
+    f = paper_cm(a, m, **values)
+    r = data[keep] - f
+    inverse = np.linalg.inv(x.T @ x)
+    sandwich = inverse @ x.T @ np.diag(f**2) @ x @ inverse * np.sum((r / f) ** 2)
+    return np.diag(sandwich) / (np.diag(inverse) * (r @ r))
+
+
+def test_valley_intervals_are_exact_profile_ends():
+    """C_M with its optimum at B = B_MAX (JᵀJ singular): the threshold's variance ratios are
+    those of A, C, D with B held (B takes the largest), computed here from Eq 6 typed; B's
+    interval is open above (B → ∞), A's above and D's below (they grow without limit along the
+    valley), C's closes; at each finite end the brute-force profile (scipy, B ≥ 0 unbounded
+    above) is at the threshold, and it is below the threshold inside. To 1e-5 of the threshold:
+    at B = 9999 the columns of A and D differ by β/B ~ 1e-4, so (XᵀX)⁻¹ has a condition near
+    1e10 and the ratios, computed here and in the code in different ways, agree to about 1e-5
+    (the ends then to about 1e-5 of their distance from the value)."""
+    data = _valley_data()
+    fit = fit_coefficient("CM", ALPHA, MACH, data)
+    assert fit.at_bound["B"] and fit.values["B"] == B_MAX
+    ratio = _free_ratio(fit.values, data)
+    ratio = dict(zip("ACDB", [*ratio, max(ratio)], strict=True))
+    rise = stats.f.ppf(0.95, 1, 9) / 9  # 12 cases, 3 free parameters (B at its bound)
+    s0 = _sse("CM", fit.values, data)
+    assert fit.interval_95["B"][1] is None and fit.interval_95["A"][1] is None
+    assert fit.interval_95["D"][0] is None and None not in fit.interval_95["C"]
+    assert not fit.identifiable["B"] and not fit.identifiable["A"]
+    for p in "ABCD":
+        threshold = s0 * (1 + ratio[p] * rise)
+        for end in fit.interval_95[p]:
+            if end is None:
+                continue
+            assert _profile("CM", fit, data, p, end) == pytest.approx(threshold, rel=1e-5), p
+            inside = end + 0.01 * (fit.values[p] - end)
+            assert _profile("CM", fit, data, p, inside) < threshold, p
+
+
 def test_intervals_agree_with_lmfit_conf_interval():
     """The well-determined C_L: lmfit's conf_interval (its F-test, its refits) on the 12
     informative cases (α ≠ 0) gives the same ends to its root tolerance, at the probability

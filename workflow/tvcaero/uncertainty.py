@@ -361,11 +361,14 @@ def _linear_end(problem, j, fitted, limit, sign, candidates, crossed_low):
     moving)."""
     from scipy import optimize
 
-    def end(t):
-        c, s, v = (x[0] for x in projection.conditional(*problem, [t]))
-        return float(c[j] + sign * math.sqrt(max(limit - s, 0.0) * v[j]))
+    def ends(t):
+        c, s, v = projection.conditional(*problem, t)
+        return c[:, j] + sign * np.sqrt(np.maximum(limit - s, 0.0) * v[:, j])
 
-    value = np.array([end(t) for t in candidates])
+    def end(t):
+        return float(ends([t])[0])
+
+    value = ends(candidates)
     k = int(np.argmax(sign * value))
     t_end, v_end = candidates[k], value[k]
     beyond = k == 0 and not crossed_low  # the set's extreme at B = B_MAX

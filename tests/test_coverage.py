@@ -3,8 +3,9 @@ of the fitted curve and the 95 % prediction band of a new CFD case, measured by 
 data of known truth, and the leave-one-out probability integral transform (PIT) of the
 prediction distribution.
 
-The truth is the paper's forms (Eqs 3, 4, 6) with the parameters of Table 2, at the bundled
-example's 18 cases (α = 0, 2.5, 5° × M = 0.2–0.7); each data set is that truth times 1 + a
+The truth is the paper's forms (Eqs 3, 4, 6) with the parameters of Table 2, and the C_M the
+example publishes (Eq 6 with the Kármán–Tsien denominator, :data:`KT_TRUTH`, fitted with that
+candidate: key CM_karman_tsien), at the bundled example's 18 cases (α = 0, 2.5, 5° × M = 0.2–0.7); each data set is that truth times 1 + a
 Gaussian relative error of σ = MRE·√(π/2) (the σ whose mean |error| is the Table 2 MRE, as in
 tests/test_fit_trust.py). Simulation i draws its errors from numpy.random.default_rng([21, i]):
 18 for the data, 18 for a new CFD case at the same points (which the prediction band should
@@ -49,7 +50,7 @@ from scipy import stats
 from tvcaero import projection
 from tvcaero.example import TABLE2, TABLE2_MRE_PERCENT
 from tvcaero.fitting import evaluate, fit_coefficient, leave_one_out_pit
-from tvcaero.models import MODELS, informative
+from tvcaero.models import informative, resolve
 from tvcaero.uncertainty import Prediction, band, prediction_band
 
 ALPHA = np.repeat([0.0, 2.5, 5.0], 6)
@@ -63,18 +64,32 @@ SIMULATIONS = 500
 CHECKED = int(os.environ.get("TVCAERO_COVERAGE_SIMULATIONS", "20"))
 FILE = Path(__file__).parent / "data" / "coverage.json"
 NAMES = ("CL", "CD", "CM")
-TRUTH = "paper Eqs 3, 4, 6 with Table 2; relative Gaussian errors of sigma = MRE*sqrt(pi/2)"
+#: The C_M the example publishes (fits/coefficients.json, chosen by the selection rule): Eq 6
+#: with the Kármán–Tsien denominator, its B at the bound 0; its fitted values (rounded to five
+#: digits) are the truth of its simulations.
+KT_TRUTH = {"A": 0.074622, "B": 0.0, "C": 0.00030, "D": 0.028514}
+#: What is simulated: per key of the file, the coefficient, its candidate and the truth.
+SIMULATED = {
+    **{name: (name, "paper", TABLE2[name]) for name in NAMES},
+    "CM_karman_tsien": ("CM", "karman_tsien", KT_TRUTH),
+}
+KEYS = tuple(SIMULATED)
+TRUTH = (
+    "paper Eqs 3, 4, 6 with Table 2, and the published Karman-Tsien C_M (CM_karman_tsien, its "
+    "rounded fit); relative Gaussian errors of sigma = MRE*sqrt(pi/2), Table 2's MRE"
+)
 
 
-def simulate(name: str, index: int) -> dict:
-    """Simulation `index` of coefficient `name` (module docstring): per parameter whether its
-    interval covers the truth, per informative case whether each band covers, the PIT of one
-    left-out case, and whether every refit converged."""
-    spec = MODELS[name]
-    truth = evaluate(spec, TABLE2[name], ALPHA, MACH) + 0.0 * ALPHA
+def simulate(key: str, index: int) -> dict:
+    """Simulation `index` of `key` of :data:`SIMULATED` (module docstring): per parameter
+    whether its interval covers the truth, per informative case whether each band covers, the
+    PIT of one left-out case, and whether every refit converged."""
+    name, model, true = SIMULATED[key]
+    spec = resolve(name, model)
+    truth = evaluate(spec, true, ALPHA, MACH) + 0.0 * ALPHA
     errors = np.random.default_rng([SEED, index]).standard_normal((2, ALPHA.size))
     data, new = truth * (1.0 + SIGMA[name] * errors)
-    fit = fit_coefficient(name, ALPHA, MACH, data)
+    fit = fit_coefficient(name, ALPHA, MACH, data, model=model)
     acting = informative(spec, ALPHA)
     points = {"alpha": ALPHA[acting], "mach": MACH[acting]}
     independent = {k: points[k] for k in spec.independent}
@@ -84,11 +99,11 @@ def simulate(name: str, index: int) -> dict:
     low, high = band(spec, sets, fit.values, independent, t_95)
     p_low, p_high = prediction_band(spec, sets, fit.values, points, prediction)
     inside = [
-        (lo is None or lo <= TABLE2[name][p]) and (hi is None or TABLE2[name][p] <= hi)
+        (lo is None or lo <= true[p]) and (hi is None or true[p] <= hi)
         for p, (lo, hi) in fit.interval_95.items()
     ]
     case = np.flatnonzero(acting)[index % int(acting.sum())]
-    (pit,) = leave_one_out_pit(name, ALPHA, MACH, data, cases=[case])
+    (pit,) = leave_one_out_pit(name, ALPHA, MACH, data, model, cases=[case])
     return {
         "intervals": [int(v) for v in inside],
         "confidence": [int(v) for v in (low <= truth[acting]) & (truth[acting] <= high)],
@@ -101,13 +116,18 @@ def simulate(name: str, index: int) -> dict:
     }
 
 
-def summary(runs: list[dict], name: str) -> dict:
+def _spec(key: str):
+    name, model, _ = SIMULATED[key]
+    return resolve(name, model)
+
+
+def summary(runs: list[dict], key: str) -> dict:
     """The coverages [%] of a coefficient's simulations, and the PIT's Kolmogorov–Smirnov test."""
     intervals = np.array([r["intervals"] for r in runs]).mean(axis=0)
     pit = np.array([r["pit"] for r in runs])
     return {
         "intervals": dict(
-            zip(MODELS[name].parameters, (100 * intervals).round(1).tolist(), strict=True)
+            zip(_spec(key).parameters, (100 * intervals).round(1).tolist(), strict=True)
         ),
         "confidence": round(100 * float(np.mean([r["confidence"] for r in runs])), 1),
         "prediction": round(100 * float(np.mean([r["prediction"] for r in runs])), 1),
@@ -131,12 +151,12 @@ def coverage_table(recorded: dict) -> str:
         "| LOO PIT in [0.025, 0.975] | PIT KS p |",
         "| --- | ---: | --- | ---: | ---: | ---: | ---: |",
     ]
-    for name in NAMES:
-        block = recorded["coefficients"][name]
+    for key in KEYS:
+        block = recorded["coefficients"][key]
         s = block["summary"]
         intervals = ", ".join(f"{p} {v:.1f}" for p, v in s["intervals"].items())
         lines.append(
-            f"| {name} | {len(block['runs'])} | {intervals} | {s['confidence']:.1f} | "
+            f"| {key} | {len(block['runs'])} | {intervals} | {s['confidence']:.1f} | "
             f"{s['prediction']:.1f} | {s['pit_central_95']:.1f} | {s['pit_ks_pvalue']:.3f} |"
         )
     return "\n".join(lines)
@@ -152,7 +172,7 @@ def _flags(runs: list[dict]) -> np.ndarray:
     return np.concatenate([np.concatenate([*(r[k] for k in keys), [r["converged"]]]) for r in runs])
 
 
-@pytest.mark.parametrize("name", NAMES)
+@pytest.mark.parametrize("name", KEYS)
 def test_the_recorded_simulations_are_reproduced(recorded, name):
     """The file's first CHECKED simulations of each coefficient (C_D: all, a second), re-run,
     give its indicators (at most 2 % of them flipped: a borderline case may move with the
@@ -172,16 +192,14 @@ def test_the_recorded_simulations_are_reproduced(recorded, name):
     assert np.median(moved) <= 1e-4 and moved.max() <= 0.05, moved
 
 
-@pytest.mark.parametrize("name", NAMES)
+@pytest.mark.parametrize("name", KEYS)
 def test_the_summary_is_that_of_the_runs(recorded, name):
     block = recorded["coefficients"][name]
     assert len(block["runs"]) == len(block["indices"]) == len(set(block["indices"]))
     assert summary(block["runs"], name) == block["summary"]
 
 
-@pytest.mark.parametrize(
-    ("name", "parameter"), [(n, p) for n in NAMES for p in MODELS[n].parameters]
-)
+@pytest.mark.parametrize(("name", "parameter"), [(k, p) for k in KEYS for p in _spec(k).parameters])
 def test_95_percent_intervals_cover_95_percent(recorded, name, parameter):
     block = recorded["coefficients"][name]
     coverage = block["summary"]["intervals"][parameter] / 100
@@ -189,7 +207,7 @@ def test_95_percent_intervals_cover_95_percent(recorded, name, parameter):
 
 
 @pytest.mark.parametrize(
-    ("name", "kind"), [(n, k) for n in NAMES for k in ("confidence", "prediction")]
+    ("name", "kind"), [(n, k) for n in KEYS for k in ("confidence", "prediction")]
 )
 def test_95_percent_bands_cover_95_percent(recorded, name, kind):
     block = recorded["coefficients"][name]
@@ -197,7 +215,7 @@ def test_95_percent_bands_cover_95_percent(recorded, name, kind):
     assert abs(coverage - 0.95) <= tolerance(len(block["runs"])), (name, kind, coverage)
 
 
-@pytest.mark.parametrize("name", NAMES)
+@pytest.mark.parametrize("name", KEYS)
 def test_leave_one_out_pit_is_uniform(recorded, name):
     """The independent PITs (one per data set): a Kolmogorov–Smirnov test against the uniform
     does not reject at 1 %, and their central 95 % (PIT in [0.025, 0.975], the leave-one-out
@@ -211,8 +229,8 @@ def test_leave_one_out_pit_is_uniform(recorded, name):
 def test_every_full_fit_converged(recorded):
     """Every full fit of the file (C_M's among them, on clean data like the example's): no
     FitError (it would have stopped the run) and every refit within 1e-8 of its optimum."""
-    for name in NAMES:
-        block = recorded["coefficients"][name]
+    for key in KEYS:
+        block = recorded["coefficients"][key]
         assert block["summary"]["converged"] == len(block["runs"])
 
 
@@ -262,13 +280,14 @@ def test_the_docs_quote_the_example_pit():
 
 def cost_sentence(recorded: dict) -> str:
     """docs/uncertainty.md's sentence on what the simulations cost (from the file)."""
-    cost = {n: recorded["coefficients"][n]["cpu_seconds_per_simulation"] for n in NAMES}
+    cost = {k: recorded["coefficients"][k]["cpu_seconds_per_simulation"] for k in KEYS}
     return (
         f"Measured cost (CPU seconds per data set, with its leave-one-out PIT, on the "
         f"development machine): C_L {cost['CL']:.2f}, C_D {cost['CD']:.2f}, C_M "
-        f"{cost['CM']:.2f}. CI re-runs the first {CHECKED} data sets of C_L and C_M and all of "
-        "C_D, and checks them against the file (`TVCAERO_COVERAGE_SIMULATIONS` sets how many; "
-        "`python tests/test_coverage.py` rewrites it)."
+        f"{cost['CM']:.2f}, C_M Kármán–Tsien {cost['CM_karman_tsien']:.2f}. CI re-runs the "
+        f"first {CHECKED} data sets of C_L and both C_M and all of C_D, and checks them against "
+        "the file (`TVCAERO_COVERAGE_SIMULATIONS` sets how many; `python tests/test_coverage.py "
+        "[KEY ...]` rewrites it)."
     )
 
 
@@ -310,27 +329,31 @@ def readme_sentence(recorded: dict) -> str:
     ]  # fmt: skip
     counts = sorted({len(b["runs"]) for b in recorded["coefficients"].values()})
     return (
-        f"re-simulated from Table 2 ({'–'.join(map(str, counts))} data sets per coefficient), "
-        f"the 95 % intervals and bands cover {min(values):.1f}–{max(values):.1f} %"
+        f"re-simulated from Table 2 and from the published Kármán–Tsien C_M "
+        f"({'–'.join(map(str, counts))} data sets per fit), the 95 % intervals and bands cover "
+        f"{min(values):.1f}–{max(values):.1f} %"
     )
 
 
 def main() -> None:
-    """Write tests/data/coverage.json: SIMULATIONS data sets of each coefficient named on the
-    command line (default all three), in one process."""
+    """Write tests/data/coverage.json: SIMULATIONS data sets of each key of :data:`SIMULATED`
+    named on the command line (default all), in one process."""
     logging.getLogger("tvcaero").setLevel(logging.ERROR)
-    for name in sys.argv[1:] or NAMES:
+    for name in sys.argv[1:] or KEYS:
         start = time.process_time()
         runs = [simulate(name, i) for i in range(SIMULATIONS)]
         record(name, list(range(SIMULATIONS)), runs, time.process_time() - start)
 
 
 def record(name: str, indices: list[int], runs: list[dict], cpu_seconds: float) -> None:
-    """Put the `runs` of simulations `indices` of `name` into tests/data/coverage.json."""
+    """Put the `runs` of simulations `indices` of key `name` into tests/data/coverage.json."""
     document = json.loads(FILE.read_text()) if FILE.exists() else {"coefficients": {}}
     document |= {"seed": SEED, "truth": TRUTH}
+    coefficient, model, truth = SIMULATED[name]
     document["coefficients"][name] = {
-        "sigma": SIGMA[name],
+        "model": model,
+        "truth": truth,
+        "sigma": SIGMA[coefficient],
         "cpu_seconds_per_simulation": round(cpu_seconds / len(runs), 2),
         "summary": summary(runs, name),
         "indices": indices,

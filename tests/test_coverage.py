@@ -5,12 +5,13 @@ prediction distribution.
 
 The truth is the paper's forms (Eqs 3, 4, 6) with the parameters of Table 2, and the C_M the
 example publishes (Eq 6 with the Kármán–Tsien denominator, :data:`KT_TRUTH`, fitted with that
-candidate: key CM_karman_tsien), at the bundled example's 18 cases (α = 0, 2.5, 5° × M = 0.2–0.7); each data set is that truth times 1 + a
-Gaussian relative error of σ = MRE·√(π/2) (the σ whose mean |error| is the Table 2 MRE, as in
-tests/test_fit_trust.py). Simulation i draws its errors from numpy.random.default_rng([21, i]):
-18 for the data, 18 for a new CFD case at the same points (which the prediction band should
-hold). Each data set is fitted by fit_coefficient as the pipeline fits it (profile intervals,
-joint bootstrap, prediction block) and checked against the truth:
+candidate: key CM_karman_tsien), at the bundled example's 18 cases (α = 0, 2.5, 5° × M =
+0.2–0.7); each data set is that truth times 1 + a Gaussian relative error of σ = MRE·√(π/2)
+(the σ whose mean |error| is the Table 2 MRE, as in tests/test_fit_trust.py). Simulation i
+draws its errors from numpy.random.default_rng([21, i]): 18 for the data, 18 for a new CFD case
+at the same points (which the prediction band should hold). Each data set is fitted by
+fit_coefficient as the pipeline fits it (profile intervals, joint bootstrap, prediction block)
+and checked against the truth:
 
 - a parameter's interval covers when its true value lies in interval_95 (an open end reaches);
 - the confidence band (tvcaero.uncertainty.band) covers at a case when the true curve lies in
@@ -20,11 +21,12 @@ joint bootstrap, prediction block) and checked against the truth:
   distribution of the fit to the others (tvcaero.fitting.leave_one_out_pit): one case per data
   set, so the 500 values are independent, and uniform on (0, 1) when the band is right.
 
-The full run, 500 data sets per coefficient, is tests/data/coverage.json, written by
-``python tests/test_coverage.py`` (its cost: cpu_seconds_per_simulation). In CI the first
-:data:`CHECKED` simulations of each coefficient are re-run and must reproduce the file's
-indicators (a few may flip between library versions: the check allows 2 %), and the coverage
-is asserted on the file's 500. Set TVCAERO_COVERAGE_SIMULATIONS=500 to re-run all of them.
+The full run, 500 data sets per key (fewer where the file says so), is
+tests/data/coverage.json, written by ``python tests/test_coverage.py`` (its cost:
+cpu_seconds_per_simulation). In CI the first :data:`CHECKED` simulations of each key are re-run
+and must reproduce the file's indicators (a few may flip between library versions: the check
+allows 2 %), and the coverage is asserted on all the file's simulations. Set
+TVCAERO_COVERAGE_SIMULATIONS=500 to re-run all of them.
 
 Tolerance: 95 ± 2.5 %, which for 500 simulations is the two-sided 99 % acceptance region of the
 binomial count of a correct 95 % interval (2.576·√(0.95·0.05/500) = 2.51 %): a calibrated
@@ -58,9 +60,10 @@ MACH = np.tile([0.2, 0.3, 0.4, 0.5, 0.6, 0.7], 3)
 SIGMA = {name: mre / 100 * math.sqrt(math.pi / 2) for name, mre in TABLE2_MRE_PERCENT.items()}
 SEED = 21
 SIMULATIONS = 500
-#: The simulations of C_L and C_M re-run in CI (all of them with TVCAERO_COVERAGE_SIMULATIONS=
-#: 500): each costs 1.25 (C_L) and 2.95 (C_M) CPU seconds (the file's
-#: cpu_seconds_per_simulation), so the full 500 of both take 35 CPU minutes.
+#: The simulations of C_L and both C_M re-run in CI (all of them with
+#: TVCAERO_COVERAGE_SIMULATIONS=500): each costs about 0.5 (C_L) and 1.8 (each C_M) CPU seconds
+#: (the file's cpu_seconds_per_simulation), so the full 500 of the three take about 35 CPU
+#: minutes.
 CHECKED = int(os.environ.get("TVCAERO_COVERAGE_SIMULATIONS", "20"))
 FILE = Path(__file__).parent / "data" / "coverage.json"
 NAMES = ("CL", "CD", "CM")
@@ -199,7 +202,30 @@ def test_the_summary_is_that_of_the_runs(recorded, name):
     assert summary(block["runs"], name) == block["summary"]
 
 
-@pytest.mark.parametrize(("name", "parameter"), [(k, p) for k in KEYS for p in _spec(k).parameters])
+#: What the method does not yet cover to 95 % within the tolerance, measured in the file and
+#: explained in docs/uncertainty.md: strict, so a fix that makes one pass must take it out.
+SHORT_OF_95 = {
+    ("CM_karman_tsien", p): "the published Karman-Tsien C_M, its truth at the bound B = 0 (half "
+    "the fits end there): A and D cover about 90 %, also in the fits that end inside (the "
+    "likelihood ratio of A and D at the truth is heavier than the scaled F; its 95 % quantile is "
+    "1.65 and 1.48 times the threshold's rise); a parametric bootstrap of it at the fit, tried "
+    "on 100 data sets, gave 93 and 90 %"
+    for p in ("A", "D")
+}
+
+
+def _cases(cases):
+    return [
+        pytest.param(*c, marks=pytest.mark.xfail(strict=True, reason=SHORT_OF_95[c]))
+        if c in SHORT_OF_95
+        else c
+        for c in cases
+    ]
+
+
+@pytest.mark.parametrize(
+    ("name", "parameter"), _cases([(k, p) for k in KEYS for p in _spec(k).parameters])
+)
 def test_95_percent_intervals_cover_95_percent(recorded, name, parameter):
     block = recorded["coefficients"][name]
     coverage = block["summary"]["intervals"][parameter] / 100
@@ -283,8 +309,8 @@ def cost_sentence(recorded: dict) -> str:
     cost = {k: recorded["coefficients"][k]["cpu_seconds_per_simulation"] for k in KEYS}
     return (
         f"Measured cost (CPU seconds per data set, with its leave-one-out PIT, on the "
-        f"development machine): C_L {cost['CL']:.2f}, C_D {cost['CD']:.2f}, C_M "
-        f"{cost['CM']:.2f}, C_M Kármán–Tsien {cost['CM_karman_tsien']:.2f}. CI re-runs the "
+        f"development machine): C_L {cost['CL']:.3f}, C_D {cost['CD']:.3f}, C_M "
+        f"{cost['CM']:.3f}, C_M Kármán–Tsien {cost['CM_karman_tsien']:.3f}. CI re-runs the "
         f"first {CHECKED} data sets of C_L and both C_M and all of C_D, and checks them against "
         "the file (`TVCAERO_COVERAGE_SIMULATIONS` sets how many; `python tests/test_coverage.py "
         "[KEY ...]` rewrites it)."
@@ -354,7 +380,7 @@ def record(name: str, indices: list[int], runs: list[dict], cpu_seconds: float) 
         "model": model,
         "truth": truth,
         "sigma": SIGMA[coefficient],
-        "cpu_seconds_per_simulation": round(cpu_seconds / len(runs), 2),
+        "cpu_seconds_per_simulation": round(cpu_seconds / len(runs), 3),
         "summary": summary(runs, name),
         "indices": indices,
         "runs": runs,

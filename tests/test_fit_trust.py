@@ -110,7 +110,7 @@ def test_cm_fit_never_raises_on_clean_data():
     """The whole C_M fit (intervals, bootstrap, exact leave-one-out) on 10 of the clean data
     sets, those of the previous test's seed with the largest B (the B → ∞ valley, where the old
     fit raised FitError): no FitError, every refit converged. A reduced count: each full fit
-    runs about 300 refits; the solver itself is checked on 1,000 above."""
+    runs about 210 refits; the solver itself is checked on 1,000 above."""
     sets = _resimulated("CM", 1000, 21)
     acting = ALPHA != 0
     independent = {"alpha": ALPHA[acting], "mach": MACH[acting]}

@@ -204,20 +204,26 @@ def test_the_summary_is_that_of_the_runs(recorded, name):
 
 #: What the method does not yet cover to 95 % within the tolerance, measured in the file and
 #: explained in docs/uncertainty.md: strict, so a fix that makes one pass must take it out.
-SHORT_OF_95 = {
-    ("CM_karman_tsien", p): "the published Karman-Tsien C_M, its truth at the bound B = 0 (half "
-    "the fits end there): A and D cover about 90 %, also in the fits that end inside (the "
-    "likelihood ratio of A and D at the truth is heavier than the scaled F; its 95 % quantile is "
-    "1.65 and 1.48 times the threshold's rise); a parametric bootstrap of it at the fit, tried "
-    "on 100 data sets, gave 93 and 90 %"
-    for p in ("A", "D")
+OFF_95 = {
+    **{
+        ("CM_karman_tsien", p): "the published Karman-Tsien C_M, its truth at the bound B = 0 "
+        "(half the fits end there): A and D cover about 90 %, also in the fits that end inside "
+        "(the likelihood ratio of A and D at the truth is heavier than the scaled F; its 95 % "
+        "quantile is 1.65 and 1.48 times the threshold's rise); a parametric bootstrap of it at "
+        "the fit, tried on 100 data sets, gave 93 and 90 %"
+        for p in ("A", "D")
+    },
+    ("CM_karman_tsien", "B"): "over-covers (98 %): its truth is the bound B = 0, which every "
+    "interval of a fit ending there (about half) contains; the likelihood ratio of a parameter "
+    "at its bound is a mixture of 0 and chi-square (Self & Liang, JASA 82, 1987, 605-610), "
+    "below the F threshold",
 }
 
 
 def _cases(cases):
     return [
-        pytest.param(*c, marks=pytest.mark.xfail(strict=True, reason=SHORT_OF_95[c]))
-        if c in SHORT_OF_95
+        pytest.param(*c, marks=pytest.mark.xfail(strict=True, reason=OFF_95[c]))
+        if c in OFF_95
         else c
         for c in cases
     ]

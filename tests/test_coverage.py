@@ -3,13 +3,15 @@ of the fitted curve and the 95 % prediction band of a new CFD case, measured by 
 data of known truth, and the leave-one-out probability integral transform (PIT) of the
 prediction distribution.
 
-The truth is the paper's forms (Eqs 3, 4, 6) with the parameters of Table 2, at the bundled
-example's 18 cases (α = 0, 2.5, 5° × M = 0.2–0.7); each data set is that truth times 1 + a
-Gaussian relative error of σ = MRE·√(π/2) (the σ whose mean |error| is the Table 2 MRE, as in
-tests/test_fit_trust.py). Simulation i draws its errors from numpy.random.default_rng([21, i]):
-18 for the data, 18 for a new CFD case at the same points (which the prediction band should
-hold). Each data set is fitted by fit_coefficient as the pipeline fits it (profile intervals,
-joint bootstrap, prediction block) and checked against the truth:
+The truth is the paper's forms (Eqs 3, 4, 6) with the parameters of Table 2, and the C_M the
+example publishes (Eq 6 with the Kármán–Tsien denominator, :data:`KT_TRUTH`, fitted with that
+candidate: key CM_karman_tsien), at the bundled example's 18 cases (α = 0, 2.5, 5° × M =
+0.2–0.7); each data set is that truth times 1 + a Gaussian relative error of σ = MRE·√(π/2)
+(the σ whose mean |error| is the Table 2 MRE, as in tests/test_fit_trust.py). Simulation i
+draws its errors from numpy.random.default_rng([21, i]): 18 for the data, 18 for a new CFD case
+at the same points (which the prediction band should hold). Each data set is fitted by
+fit_coefficient as the pipeline fits it (profile intervals, joint bootstrap, prediction block)
+and checked against the truth:
 
 - a parameter's interval covers when its true value lies in interval_95 (an open end reaches);
 - the confidence band (tvcaero.uncertainty.band) covers at a case when the true curve lies in
@@ -19,11 +21,12 @@ joint bootstrap, prediction block) and checked against the truth:
   distribution of the fit to the others (tvcaero.fitting.leave_one_out_pit): one case per data
   set, so the 500 values are independent, and uniform on (0, 1) when the band is right.
 
-The full run, 500 data sets per coefficient, is tests/data/coverage.json, written by
-``python tests/test_coverage.py`` (its cost: cpu_seconds_per_simulation). In CI the first
-:data:`CHECKED` simulations of each coefficient are re-run and must reproduce the file's
-indicators (a few may flip between library versions: the check allows 2 %), and the coverage
-is asserted on the file's 500. Set TVCAERO_COVERAGE_SIMULATIONS=500 to re-run all of them.
+The full run, 500 data sets per key (fewer where the file says so), is
+tests/data/coverage.json, written by ``python tests/test_coverage.py`` (its cost:
+cpu_seconds_per_simulation). In CI the first :data:`CHECKED` simulations of each key are re-run
+and must reproduce the file's indicators (a few may flip between library versions: the check
+allows 2 %), and the coverage is asserted on all the file's simulations. Set
+TVCAERO_COVERAGE_SIMULATIONS=500 to re-run all of them.
 
 Tolerance: 95 ± 2.5 %, which for 500 simulations is the two-sided 99 % acceptance region of the
 binomial count of a correct 95 % interval (2.576·√(0.95·0.05/500) = 2.51 %): a calibrated
@@ -49,7 +52,7 @@ from scipy import stats
 from tvcaero import projection
 from tvcaero.example import TABLE2, TABLE2_MRE_PERCENT
 from tvcaero.fitting import evaluate, fit_coefficient, leave_one_out_pit
-from tvcaero.models import MODELS, informative
+from tvcaero.models import informative, resolve
 from tvcaero.uncertainty import Prediction, band, prediction_band
 
 ALPHA = np.repeat([0.0, 2.5, 5.0], 6)
@@ -57,24 +60,39 @@ MACH = np.tile([0.2, 0.3, 0.4, 0.5, 0.6, 0.7], 3)
 SIGMA = {name: mre / 100 * math.sqrt(math.pi / 2) for name, mre in TABLE2_MRE_PERCENT.items()}
 SEED = 21
 SIMULATIONS = 500
-#: The simulations of C_L and C_M re-run in CI (all of them with TVCAERO_COVERAGE_SIMULATIONS=
-#: 500): each costs 1.25 (C_L) and 2.95 (C_M) CPU seconds (the file's
-#: cpu_seconds_per_simulation), so the full 500 of both take 35 CPU minutes.
+#: The simulations of C_L and both C_M re-run in CI (all of them with
+#: TVCAERO_COVERAGE_SIMULATIONS=500): each costs about 0.5 (C_L) and 1.8 (each C_M) CPU seconds
+#: (the file's cpu_seconds_per_simulation), so the full 500 of the three take about 35 CPU
+#: minutes.
 CHECKED = int(os.environ.get("TVCAERO_COVERAGE_SIMULATIONS", "20"))
 FILE = Path(__file__).parent / "data" / "coverage.json"
 NAMES = ("CL", "CD", "CM")
-TRUTH = "paper Eqs 3, 4, 6 with Table 2; relative Gaussian errors of sigma = MRE*sqrt(pi/2)"
+#: The C_M the example publishes (fits/coefficients.json, chosen by the selection rule): Eq 6
+#: with the Kármán–Tsien denominator, its B at the bound 0; its fitted values (rounded to five
+#: digits) are the truth of its simulations.
+KT_TRUTH = {"A": 0.074622, "B": 0.0, "C": 0.00030, "D": 0.028514}
+#: What is simulated: per key of the file, the coefficient, its candidate and the truth.
+SIMULATED = {
+    **{name: (name, "paper", TABLE2[name]) for name in NAMES},
+    "CM_karman_tsien": ("CM", "karman_tsien", KT_TRUTH),
+}
+KEYS = tuple(SIMULATED)
+TRUTH = (
+    "paper Eqs 3, 4, 6 with Table 2, and the published Karman-Tsien C_M (CM_karman_tsien, its "
+    "rounded fit); relative Gaussian errors of sigma = MRE*sqrt(pi/2), Table 2's MRE"
+)
 
 
-def simulate(name: str, index: int) -> dict:
-    """Simulation `index` of coefficient `name` (module docstring): per parameter whether its
-    interval covers the truth, per informative case whether each band covers, the PIT of one
-    left-out case, and whether every refit converged."""
-    spec = MODELS[name]
-    truth = evaluate(spec, TABLE2[name], ALPHA, MACH) + 0.0 * ALPHA
+def simulate(key: str, index: int) -> dict:
+    """Simulation `index` of `key` of :data:`SIMULATED` (module docstring): per parameter
+    whether its interval covers the truth, per informative case whether each band covers, the
+    PIT of one left-out case, and whether every refit converged."""
+    name, model, true = SIMULATED[key]
+    spec = resolve(name, model)
+    truth = evaluate(spec, true, ALPHA, MACH) + 0.0 * ALPHA
     errors = np.random.default_rng([SEED, index]).standard_normal((2, ALPHA.size))
     data, new = truth * (1.0 + SIGMA[name] * errors)
-    fit = fit_coefficient(name, ALPHA, MACH, data)
+    fit = fit_coefficient(name, ALPHA, MACH, data, model=model)
     acting = informative(spec, ALPHA)
     points = {"alpha": ALPHA[acting], "mach": MACH[acting]}
     independent = {k: points[k] for k in spec.independent}
@@ -84,11 +102,11 @@ def simulate(name: str, index: int) -> dict:
     low, high = band(spec, sets, fit.values, independent, t_95)
     p_low, p_high = prediction_band(spec, sets, fit.values, points, prediction)
     inside = [
-        (lo is None or lo <= TABLE2[name][p]) and (hi is None or TABLE2[name][p] <= hi)
+        (lo is None or lo <= true[p]) and (hi is None or true[p] <= hi)
         for p, (lo, hi) in fit.interval_95.items()
     ]
     case = np.flatnonzero(acting)[index % int(acting.sum())]
-    (pit,) = leave_one_out_pit(name, ALPHA, MACH, data, cases=[case])
+    (pit,) = leave_one_out_pit(name, ALPHA, MACH, data, model, cases=[case])
     return {
         "intervals": [int(v) for v in inside],
         "confidence": [int(v) for v in (low <= truth[acting]) & (truth[acting] <= high)],
@@ -101,13 +119,18 @@ def simulate(name: str, index: int) -> dict:
     }
 
 
-def summary(runs: list[dict], name: str) -> dict:
+def _spec(key: str):
+    name, model, _ = SIMULATED[key]
+    return resolve(name, model)
+
+
+def summary(runs: list[dict], key: str) -> dict:
     """The coverages [%] of a coefficient's simulations, and the PIT's Kolmogorov–Smirnov test."""
     intervals = np.array([r["intervals"] for r in runs]).mean(axis=0)
     pit = np.array([r["pit"] for r in runs])
     return {
         "intervals": dict(
-            zip(MODELS[name].parameters, (100 * intervals).round(1).tolist(), strict=True)
+            zip(_spec(key).parameters, (100 * intervals).round(1).tolist(), strict=True)
         ),
         "confidence": round(100 * float(np.mean([r["confidence"] for r in runs])), 1),
         "prediction": round(100 * float(np.mean([r["prediction"] for r in runs])), 1),
@@ -131,12 +154,12 @@ def coverage_table(recorded: dict) -> str:
         "| LOO PIT in [0.025, 0.975] | PIT KS p |",
         "| --- | ---: | --- | ---: | ---: | ---: | ---: |",
     ]
-    for name in NAMES:
-        block = recorded["coefficients"][name]
+    for key in KEYS:
+        block = recorded["coefficients"][key]
         s = block["summary"]
         intervals = ", ".join(f"{p} {v:.1f}" for p, v in s["intervals"].items())
         lines.append(
-            f"| {name} | {len(block['runs'])} | {intervals} | {s['confidence']:.1f} | "
+            f"| {key} | {len(block['runs'])} | {intervals} | {s['confidence']:.1f} | "
             f"{s['prediction']:.1f} | {s['pit_central_95']:.1f} | {s['pit_ks_pvalue']:.3f} |"
         )
     return "\n".join(lines)
@@ -152,7 +175,7 @@ def _flags(runs: list[dict]) -> np.ndarray:
     return np.concatenate([np.concatenate([*(r[k] for k in keys), [r["converged"]]]) for r in runs])
 
 
-@pytest.mark.parametrize("name", NAMES)
+@pytest.mark.parametrize("name", KEYS)
 def test_the_recorded_simulations_are_reproduced(recorded, name):
     """The file's first CHECKED simulations of each coefficient (C_D: all, a second), re-run,
     give its indicators (at most 2 % of them flipped: a borderline case may move with the
@@ -172,7 +195,7 @@ def test_the_recorded_simulations_are_reproduced(recorded, name):
     assert np.median(moved) <= 1e-4 and moved.max() <= 0.05, moved
 
 
-@pytest.mark.parametrize("name", NAMES)
+@pytest.mark.parametrize("name", KEYS)
 def test_the_summary_is_that_of_the_runs(recorded, name):
     block = recorded["coefficients"][name]
     assert len(block["runs"]) == len(block["indices"]) == len(set(block["indices"]))
@@ -181,26 +204,33 @@ def test_the_summary_is_that_of_the_runs(recorded, name):
 
 #: What the method does not yet cover to 95 % within the tolerance, measured in the file and
 #: explained in docs/uncertainty.md: strict, so a fix that makes one pass must take it out.
-SHORT_OF_95 = {
-    ("CM", p): "Eq 6 on the example's grid: about 1 data set in 6 has its optimum in the B -> "
-    "infinity valley (B at B_MAX), where the profile crosses the threshold far from the truth "
-    "(B near 10, not 0.577): the F calibration of the likelihood ratio fails where A, B and D "
-    "are nearly confounded"
-    for p in ("A", "B", "D")
+OFF_95 = {
+    **{
+        ("CM_karman_tsien", p): "the published Karman-Tsien C_M, its truth at the bound B = 0 "
+        "(half the fits end there): A and D cover about 90 %, also in the fits that end inside "
+        "(the likelihood ratio of A and D at the truth is heavier than the scaled F; its 95 % "
+        "quantile is 1.65 and 1.48 times the threshold's rise); a parametric bootstrap of it at "
+        "the fit, tried on 100 data sets, gave 93 and 90 %"
+        for p in ("A", "D")
+    },
+    ("CM_karman_tsien", "B"): "over-covers (98 %): its truth is the bound B = 0, which every "
+    "interval of a fit ending there (about half) contains; the likelihood ratio of a parameter "
+    "at its bound is a mixture of 0 and chi-square (Self & Liang, JASA 82, 1987, 605-610), "
+    "below the F threshold",
 }
 
 
-def _coverage_cases(kinds):
+def _cases(cases):
     return [
-        pytest.param(*case, marks=pytest.mark.xfail(strict=True, reason=SHORT_OF_95[case]))
-        if case in SHORT_OF_95
-        else case
-        for case in kinds
+        pytest.param(*c, marks=pytest.mark.xfail(strict=True, reason=OFF_95[c]))
+        if c in OFF_95
+        else c
+        for c in cases
     ]
 
 
 @pytest.mark.parametrize(
-    ("name", "parameter"), _coverage_cases([(n, p) for n in NAMES for p in MODELS[n].parameters])
+    ("name", "parameter"), _cases([(k, p) for k in KEYS for p in _spec(k).parameters])
 )
 def test_95_percent_intervals_cover_95_percent(recorded, name, parameter):
     block = recorded["coefficients"][name]
@@ -209,7 +239,7 @@ def test_95_percent_intervals_cover_95_percent(recorded, name, parameter):
 
 
 @pytest.mark.parametrize(
-    ("name", "kind"), _coverage_cases([(n, k) for n in NAMES for k in ("confidence", "prediction")])
+    ("name", "kind"), [(n, k) for n in KEYS for k in ("confidence", "prediction")]
 )
 def test_95_percent_bands_cover_95_percent(recorded, name, kind):
     block = recorded["coefficients"][name]
@@ -217,8 +247,8 @@ def test_95_percent_bands_cover_95_percent(recorded, name, kind):
     assert abs(coverage - 0.95) <= tolerance(len(block["runs"])), (name, kind, coverage)
 
 
-@pytest.mark.parametrize(("name", "kind"), _coverage_cases([(n, "pit") for n in NAMES]))
-def test_leave_one_out_pit_is_uniform(recorded, name, kind):
+@pytest.mark.parametrize("name", KEYS)
+def test_leave_one_out_pit_is_uniform(recorded, name):
     """The independent PITs (one per data set): a Kolmogorov–Smirnov test against the uniform
     does not reject at 1 %, and their central 95 % (PIT in [0.025, 0.975], the leave-one-out
     prediction band) holds 95 % within the binomial tolerance."""
@@ -231,8 +261,8 @@ def test_leave_one_out_pit_is_uniform(recorded, name, kind):
 def test_every_full_fit_converged(recorded):
     """Every full fit of the file (C_M's among them, on clean data like the example's): no
     FitError (it would have stopped the run) and every refit within 1e-8 of its optimum."""
-    for name in NAMES:
-        block = recorded["coefficients"][name]
+    for key in KEYS:
+        block = recorded["coefficients"][key]
         assert block["summary"]["converged"] == len(block["runs"])
 
 
@@ -282,13 +312,14 @@ def test_the_docs_quote_the_example_pit():
 
 def cost_sentence(recorded: dict) -> str:
     """docs/uncertainty.md's sentence on what the simulations cost (from the file)."""
-    cost = {n: recorded["coefficients"][n]["cpu_seconds_per_simulation"] for n in NAMES}
+    cost = {k: recorded["coefficients"][k]["cpu_seconds_per_simulation"] for k in KEYS}
     return (
         f"Measured cost (CPU seconds per data set, with its leave-one-out PIT, on the "
-        f"development machine): C_L {cost['CL']:.2f}, C_D {cost['CD']:.2f}, C_M "
-        f"{cost['CM']:.2f}. CI re-runs the first {CHECKED} data sets of C_L and C_M and all of "
-        "C_D, and checks them against the file (`TVCAERO_COVERAGE_SIMULATIONS` sets how many; "
-        "`python tests/test_coverage.py` rewrites it)."
+        f"development machine): C_L {cost['CL']:.3f}, C_D {cost['CD']:.3f}, C_M "
+        f"{cost['CM']:.3f}, C_M Kármán–Tsien {cost['CM_karman_tsien']:.3f}. CI re-runs the "
+        f"first {CHECKED} data sets of C_L and both C_M and all of C_D, and checks them against "
+        "the file (`TVCAERO_COVERAGE_SIMULATIONS` sets how many; `python tests/test_coverage.py "
+        "[KEY ...]` rewrites it)."
     )
 
 
@@ -330,28 +361,32 @@ def readme_sentence(recorded: dict) -> str:
     ]  # fmt: skip
     counts = sorted({len(b["runs"]) for b in recorded["coefficients"].values()})
     return (
-        f"re-simulated from Table 2 ({'–'.join(map(str, counts))} data sets per coefficient), "
-        f"the 95 % intervals and bands cover {min(values):.1f}–{max(values):.1f} %"
+        f"re-simulated from Table 2 and from the published Kármán–Tsien C_M "
+        f"({'–'.join(map(str, counts))} data sets per fit), the 95 % intervals and bands cover "
+        f"{min(values):.1f}–{max(values):.1f} %"
     )
 
 
 def main() -> None:
-    """Write tests/data/coverage.json: SIMULATIONS data sets of each coefficient named on the
-    command line (default all three), in one process."""
+    """Write tests/data/coverage.json: SIMULATIONS data sets of each key of :data:`SIMULATED`
+    named on the command line (default all), in one process."""
     logging.getLogger("tvcaero").setLevel(logging.ERROR)
-    for name in sys.argv[1:] or NAMES:
+    for name in sys.argv[1:] or KEYS:
         start = time.process_time()
         runs = [simulate(name, i) for i in range(SIMULATIONS)]
         record(name, list(range(SIMULATIONS)), runs, time.process_time() - start)
 
 
 def record(name: str, indices: list[int], runs: list[dict], cpu_seconds: float) -> None:
-    """Put the `runs` of simulations `indices` of `name` into tests/data/coverage.json."""
+    """Put the `runs` of simulations `indices` of key `name` into tests/data/coverage.json."""
     document = json.loads(FILE.read_text()) if FILE.exists() else {"coefficients": {}}
     document |= {"seed": SEED, "truth": TRUTH}
+    coefficient, model, truth = SIMULATED[name]
     document["coefficients"][name] = {
-        "sigma": SIGMA[name],
-        "cpu_seconds_per_simulation": round(cpu_seconds / len(runs), 2),
+        "model": model,
+        "truth": truth,
+        "sigma": SIGMA[coefficient],
+        "cpu_seconds_per_simulation": round(cpu_seconds / len(runs), 3),
         "summary": summary(runs, name),
         "indices": indices,
         "runs": runs,

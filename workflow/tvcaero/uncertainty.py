@@ -10,12 +10,16 @@ unweighted least squares on the coefficients as :mod:`tvcaero.fitting` does it.
   with its rise scaled by :func:`variance_ratio` c: the fit is unweighted, as the paper's, but
   the errors are relative, and the unscaled F-test covered C_L's A and B 85–87 % of the time in
   a re-simulation of the example). Unlike the linearised standard error it
-  follows the curved, correlated valleys of the Prandtl–Glauert fits. An end not reached within
-  the parameter's bound is the bound; one not reached within 50 standard errors (S stays flat)
-  is None. n counts the informative cases and k the free parameters (one held at its bound is
-  not). A parameter is *identifiable* when its profile crosses the threshold inside its bounds
-  on both sides, *significant* when its interval excludes 0 (two questions: a small linear term
-  can be identifiable and not significant).
+  follows the curved, correlated valleys of the Prandtl–Glauert fits. For a built-in candidate
+  the profile is exact (:func:`exact_profile_intervals`, variable projection: the searched
+  profile, whose steps in standard errors missed the ends of C_M's valley, covered Eq 6's A
+  86 % of the time); for a user expression it is searched (:func:`profile_intervals`). An end
+  not reached within the parameter's bound is the bound; one the data set no limit to (B → ∞
+  reached; for a user expression not within 50 standard errors) is None. n counts the
+  informative cases and k the free parameters (one held at its bound is not). A parameter is
+  *identifiable* when its profile crosses the threshold inside its bounds on both sides,
+  *significant* when its interval excludes 0 (two questions: a small linear term can be
+  identifiable and not significant).
 - **Ensemble.** A joint residual bootstrap (model-based resampling with modified residuals,
   Davison & Hinkley, *Bootstrap Methods and their Application*, 1997, Sec. 6.2.3, here with
   the Jacobian at the optimum in place of the design matrix, on the relative scale of the
@@ -59,8 +63,12 @@ INTERVAL_METHOD = (
     "profile likelihood: the parameter held, the others refitted; ends where the sum of squares "
     "reaches S0*(1 + c*F(0.95; 1, n - k)/(n - k)), the F-test of lmfit's conf_interval with its "
     "rise scaled by c, the parameter's variance under relative errors (Var y = sigma^2 f^2, the "
-    "sandwich of the unweighted fit) over the constant-variance s^2 (J^T J)^-1; an end at a "
-    "bound is that bound, null where the data set no limit"
+    "sandwich of the unweighted fit) over the constant-variance s^2 (J^T J)^-1 (at an optimum "
+    "with a singular J^T J, a parameter at its bound, the free parameters' own, and the largest "
+    "of them for the held one); exact for the built-in candidates (with B fixed the others are "
+    "linear: B's profile is the conditional sum of squares, a linear parameter's the union over "
+    "B of its conditional intervals); an end at a bound is that bound, null where the data set "
+    "no limit (B -> infinity reached)"
 )
 ENSEMBLE_METHOD = (
     "joint residual bootstrap: each fitted value times 1 + a relative residual (y - f)/f, "
@@ -77,6 +85,9 @@ _PROFILE_GRID = np.array([0.5, 1, 1.5, 2, 2.5, 3, 4, 6, 10, 20, 50.0])
 #: as well as any, are kept and counted in the log.
 _PROFILE_ITERATIONS, _BOOTSTRAP_ITERATIONS = 400, 100
 _EPS_ROOT = math.sqrt(np.finfo(float).eps)
+#: An end of an exact profile interval found at B = B_MAX that moves by more than _MOVING of its
+#: distance from the value when t = 1/(1 + B) is divided by 1/_BEYOND is open (None).
+_MOVING, _BEYOND = 1e-3, 0.1
 
 Interval = tuple[float | None, float | None]
 
@@ -148,8 +159,9 @@ def profile_intervals(spec, independent, data, values, bounds, steps):
     """The 95 % profile-likelihood interval of each parameter (module docstring); whether each
     closes (crosses the threshold inside the bounds on both sides); the refits' convergence.
 
-    The profile is searched outward from the optimum over :data:`_PROFILE_GRID` standard
-    errors (clipped to the bounds), each point's refit starting from the last one's; the
+    Exact for a built-in candidate (:func:`exact_profile_intervals`; no refits to count). For a
+    user expression the profile is searched outward from the optimum over :data:`_PROFILE_GRID`
+    standard errors (clipped to the bounds), each point's refit starting from the last one's; the
     crossing is bracketed three times more on grids 8 times finer and interpolated linearly.
     The parameters and directions still searching are refitted together (:func:`refit_many`).
     """
@@ -159,10 +171,14 @@ def profile_intervals(spec, independent, data, values, bounds, steps):
     best = np.array([values[p] for p in names], float)
     low, high = (np.array([bounds[p][i] for p in names]) for i in (0, 1))
     residual = evaluate_many(spec, independent, best[None, :])[0] - data
-    held = sum(best[j] in (low[j], high[j]) for j in range(len(names)))
-    nfree = data.size - (len(names) - held)  # a parameter at its bound is not free
-    ratio = variance_ratio(spec, independent, data, best, high)
+    held = np.array([best[j] in (low[j], high[j]) for j in range(len(names))])
+    nfree = data.size - (len(names) - held.sum())  # a parameter at its bound is not free
+    ratio = variance_ratio(spec, independent, data, best, high, held)
     rise = stats.f.ppf(CONFIDENCE, 1, nfree) / nfree
+    if projection.applies(spec):
+        limits = float(residual @ residual) * (1.0 + ratio * rise)
+        out, closed = exact_profile_intervals(spec, independent, data, values, bounds, limits)
+        return out, closed, projection.Convergence(0, 0, 0.0)
     threshold = float(residual @ residual) * (1.0 + np.repeat(ratio, 2) * rise)  # per ray
     scale = np.array([steps.get(p) or max(0.2 * abs(values[p]), 1e-3) for p in names])
     rays = [(j, d) for j in range(len(names)) for d in (-1.0, 1.0)]
@@ -207,7 +223,7 @@ def profile_intervals(spec, independent, data, values, bounds, steps):
     return out, closed, convergence
 
 
-def variance_ratio(spec: ModelSpec, independent, data, best, high) -> np.ndarray:
+def variance_ratio(spec: ModelSpec, independent, data, best, high, held=None) -> np.ndarray:
     """Per parameter, c = (the variance of the unweighted least-squares estimate under the
     relative error model, Var y_i = σ²·f_i²) / (the variance s²·[(JᵀJ)⁻¹] that the unweighted
     F-test assumes, constant Var y_i): with H = (JᵀJ)⁻¹,
@@ -219,19 +235,152 @@ def variance_ratio(spec: ModelSpec, independent, data, best, high) -> np.ndarray
     σ² estimated from the relative residuals on the same n − k as s²). The profile's threshold
     rise is scaled by c (:func:`profile_intervals`): for a model linear in its parameters that
     interval is exactly the estimate ± t·√(c_p·s²·H_pp), the Student-t interval with the
-    estimate's variance under relative errors. 1 where JᵀJ is singular or the fit exact."""
+    estimate's variance under relative errors. Where JᵀJ is singular and parameters are `held`
+    at a bound (C_M's optimum at B = B_MAX, where A/(B + √(1 − M²)) and D·α are nearly one
+    term), the ratios of the free parameters come from their own columns (the fit with the
+    held ones fixed) and a held parameter takes the largest of them (its own variance does not
+    exist there; in a re-simulation of the example, tests/test_coverage.py, the ratio 1 taken
+    before covered the truth in 36 % of those data sets). 1 where the fit is exact or no
+    Jacobian is regular."""
     fitted = evaluate_many(spec, independent, best[None, :])[0]
     residual = data - fitted
     jacobian = _jacobian(spec, independent, best[None, :], fitted[None, :], high)[0].T
-    normal = jacobian.T @ jacobian
     sse = float(residual @ residual)
-    keep = fitted != 0
-    if sse == 0 or not keep.all() or np.linalg.cond(normal) > 1e14:
-        return np.ones(len(spec.parameters))
-    inverse = np.linalg.inv(normal)
-    sandwich = inverse @ (jacobian.T * fitted**2) @ jacobian @ inverse
+    ones = np.ones(len(spec.parameters))
+    if sse == 0 or not (fitted != 0).all():
+        return ones
     relative = float(np.sum((residual / fitted) ** 2))
-    return np.diag(sandwich) * relative / (np.diag(inverse) * sse)
+    ratio = _sandwich_ratio(jacobian, fitted)
+    if ratio is not None:
+        return ratio * relative / sse
+    free = ~np.asarray(held, bool) if held is not None else np.ones(ones.size, bool)
+    if free.all() or not free.any():
+        return ones
+    ratio = _sandwich_ratio(jacobian[:, free], fitted)
+    if ratio is None:
+        return ones
+    out = np.full(ones.size, float(np.max(ratio)))
+    out[free] = ratio
+    return out * relative / sse
+
+
+def _sandwich_ratio(jacobian, fitted) -> np.ndarray | None:
+    """diag(H·Jᵀ diag(f²) J·H) / diag(H), H = (JᵀJ)⁻¹ (columns scaled to unit norm, which the
+    ratio does not depend on); None if JᵀJ is singular (condition above 1e14 when scaled)."""
+    scale = np.linalg.norm(jacobian, axis=0)
+    if not np.all(scale > 0):
+        return None
+    scaled = jacobian / scale
+    normal = scaled.T @ scaled
+    if np.linalg.cond(normal) > 1e14:
+        return None
+    inverse = np.linalg.inv(normal)
+    sandwich = inverse @ (scaled.T * fitted**2) @ scaled @ inverse
+    return np.diag(sandwich) / np.diag(inverse)
+
+
+def exact_profile_intervals(spec, independent, data, values, bounds, thresholds):
+    """The 95 % profile intervals of a built-in candidate, exactly (variable projection): with
+    its denominator parameter at B = 1/t − 1 the model is linear in the others, so B's profile
+    is the conditional sum of squares S(t), and a linear parameter θ's profile is
+    min_t [S(t) + (θ − θ̂(t))²/V(t)], V(t) = [(XᵀX)⁻¹]_θθ at t: its set below the threshold T
+    is the union over t of θ̂(t) ± √((T − S(t))·V(t)). Per parameter (its threshold of
+    `thresholds`), the connected set of t around the optimum with S(t) ≤ T is found on
+    :data:`tvcaero.projection.PROFILE_GRID` with its ends where S crosses T (Brent's root),
+    and a linear parameter's ends are the extremes of θ̂(t) ± √((T − S(t))·V(t)) over that
+    set (the grid's best, refined by Brent's bounded minimisation on its neighbours). Where the
+    set reaches B = B_MAX (the B → ∞ valley): B's upper end is None (no limit), and a linear
+    parameter's end found there is None if it still moves there (by more than
+    :data:`_MOVING` of its distance from the value when t falls by :data:`_BEYOND`: it would go
+    on as B → ∞, A and D of Eq 6), else its value (C of Eq 6 tends to a limit), and in both
+    cases not closed; an end at B = 0 is that bound. A model without a denominator is linear:
+    θ̂ ± √((T − S)·V). The intervals and, per parameter, whether both ends are crossings
+    inside the bounds (closed)."""
+    names, linear = spec.parameters, spec.linear
+    out, closed = {}, {}
+    if spec.denominator is None:
+        coefficients, sse, variance = projection.conditional(spec, independent, data, [1.0])
+        for j, p in enumerate(linear):
+            width = math.sqrt(max(thresholds[names.index(p)] - sse[0], 0.0) * variance[0, j])
+            out[p] = (float(coefficients[0, j] - width), float(coefficients[0, j] + width))
+            closed[p] = True
+        return out, closed
+    problem = (spec, independent, data)
+    t_best = float(projection.t_of(values[spec.denominator]))
+    grid = np.unique(np.append(projection.PROFILE_GRID, t_best))
+    sse = projection.conditional(*problem, grid)[1]
+    for p, limit in zip(names, thresholds, strict=True):
+        (t_low, crossed_low), (t_high, crossed_high) = _t_set(problem, grid, sse, t_best, limit)
+        if p == spec.denominator:  # B = 1/t − 1 falls with t
+            upper = float(projection.b_of(t_low)) if crossed_low else None
+            lower = float(projection.b_of(t_high)) if crossed_high else bounds[p][0]
+            out[p], closed[p] = (lower, upper), crossed_low and crossed_high
+            continue
+        inside = (grid > t_low) & (grid < t_high)
+        candidates = np.concatenate([[t_low], grid[inside], [t_high]])
+        ends = [
+            _linear_end(problem, linear.index(p), values[p], limit, sign, candidates, crossed_low)
+            for sign in (-1.0, 1.0)
+        ]
+        out[p] = tuple(None if moving else value for value, _, moving in ends)
+        closed[p] = not any(beyond for _, beyond, _ in ends)
+    return out, closed
+
+
+def _t_set(problem, grid, sse, t_best, limit):
+    """The ends of the connected set of t around `t_best` where S(t) ≤ `limit` (S on `grid`
+    given as `sse`), each as (t, True where S crosses the limit there: Brent's root on the
+    bracketing grid points; False at an end of the grid)."""
+    from scipy import optimize
+
+    below = sse <= limit
+    at = int(np.searchsorted(grid, t_best))
+    below[at] = True  # the optimum (its S is the threshold's base)
+    ends = []
+    for step in (-1, 1):
+        i = at
+        while 0 <= i + step < grid.size and below[i + step]:
+            i += step
+        if not 0 <= i + step < grid.size:
+            ends.append((float(grid[i]), False))
+            continue
+        pair = sorted((grid[i], grid[i + step]))
+        root = optimize.brentq(
+            lambda t: projection.conditional(*problem, [t])[1][0] - limit, *pair, xtol=1e-15
+        )
+        ends.append((float(root), True))
+    return ends
+
+
+def _linear_end(problem, j, fitted, limit, sign, candidates, crossed_low):
+    """The end (`sign` −1 lower, +1 upper) of linear parameter j's profile set below `limit`:
+    the extreme of θ̂(t) ± √((T − S(t))·V(t)) over `candidates` (the t set's ends and the grid
+    inside), refined by Brent's bounded search on the best one's neighbours; whether it lies at
+    B = B_MAX (the lowest t, not a crossing), and then whether it still moves there, relative
+    to its distance from the `fitted` value (:func:`exact_profile_intervals`). (value, beyond,
+    moving)."""
+    from scipy import optimize
+
+    def ends(t):
+        c, s, v = projection.conditional(*problem, t)
+        return c[:, j] + sign * np.sqrt(np.maximum(limit - s, 0.0) * v[:, j])
+
+    def end(t):
+        return float(ends([t])[0])
+
+    value = ends(candidates)
+    k = int(np.argmax(sign * value))
+    t_end, v_end = candidates[k], value[k]
+    beyond = k == 0 and not crossed_low  # the set's extreme at B = B_MAX
+    bracket = candidates[max(k - 1, 0)], candidates[min(k + 1, candidates.size - 1)]
+    if bracket[1] > bracket[0]:  # the extreme may lie next to an end of the set
+        refined = optimize.minimize_scalar(
+            lambda t: -sign * end(t), method="bounded", bounds=bracket, options={"xatol": 1e-14}
+        )
+        if -refined.fun * sign > v_end * sign:
+            t_end, v_end = refined.x, -refined.fun * sign
+    moving = beyond and abs(end(t_end * _BEYOND) - v_end) > _MOVING * abs(v_end - fitted)
+    return float(v_end), beyond, moving
 
 
 def _profile_costs(spec, independent, data, start, bounds, rays, held):

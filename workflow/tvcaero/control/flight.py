@@ -41,7 +41,7 @@ from ..export.english_units import (
     N_PER_LBF,
     PA_PER_PSF,
 )
-from ..export.jsbsim import GIMBAL_POSITIONS, MISALIGNMENTS
+from ..export.jsbsim import GIMBAL_COMMANDS, GIMBAL_POSITIONS, MISALIGNMENTS
 from .linear import Condition
 
 DT = 0.0025  # s, JSBSim's step (4 per controller sample at 100 Hz)
@@ -108,6 +108,8 @@ PROPERTIES = {
     "dynamic_pressure": ("aero/qbar-psf", PA_PER_PSF),
     "gimbal_pitch": (GIMBAL_POSITIONS[0], 1.0),
     "gimbal_yaw": (GIMBAL_POSITIONS[1], 1.0),
+    "command_pitch": (GIMBAL_COMMANDS[0], 1.0),
+    "command_yaw": (GIMBAL_COMMANDS[1], 1.0),
     "thrust": ("propulsion/engine[0]/thrust-lbs", N_PER_LBF),
     "altitude": ("position/h-sl-ft", M_PER_FT),
     "mass": ("inertia/mass-slugs", KG_PER_SLUG),
@@ -118,13 +120,13 @@ PROPERTIES = {
 #: The columns :func:`outcome` needs (a Monte Carlo flight records only these).
 OUTCOME_COLUMNS = (
     "height", "phi", "theta", "psi", "alpha_plane", "beta", "mach", "dynamic_pressure",
-    "gimbal_pitch", "gimbal_yaw", "thrust",
+    "gimbal_pitch", "gimbal_yaw", "command_pitch", "command_yaw", "thrust",
 )  # fmt: skip
 #: Every column (the nominal flight's, for the reference and the schedule; the figure's).
 COLUMNS = tuple(PROPERTIES)
 #: The columns :func:`outcome` needs after burnout (thrust 0 after it was lit: unpowered, so
-#: neither α, q̄ nor the attitude error counts there): the apogee, the gimbal returning to 0
-#: (its peak, its time at the limit and at the rate limit) and the thrust.
+#: neither α, q̄, the attitude error nor the clipped command counts there): the apogee, the
+#: gimbal returning to 0 (its peak and its time at the rate limit) and the thrust.
 COAST_COLUMNS = ("height", "gimbal_pitch", "gimbal_yaw", "thrust")
 
 
@@ -283,8 +285,13 @@ class Outcome:
     - ``peak_alpha_deg``, ``peak_qbar_alpha_kpa_deg``: the largest α and q̄·α over the powered
       phase above :data:`QBAR_MIN` (the load the airframe sees, not the α of low airspeed);
     - ``peak_gimbal_deg``: the largest gimbal deflection on either axis;
-    - ``time_at_gimbal_limit_s``, ``time_at_rate_limit_s``: time with either axis at the
-      gimbal limit, or moving at the actuator's rate limit;
+    - ``time_at_gimbal_limit_s``: time with the command on either axis clipped by the gimbal
+      limit (|δ_cmd| ≥ the limit, the gimbal channel's clip before the actuator, and the
+      controller's anti-windup test) while the motor burns (thrust > 0): the controller asks
+      for more than the gimbal has. Not the actuator's position at the limit: its lag closes on
+      the stop asymptotically and never reaches it;
+    - ``time_at_rate_limit_s``: time with either axis moving at the actuator's rate limit
+      (JSBSim's rate limiter moves its output by exactly rate·dt a step while it limits);
     - ``peak_error_deg``: the largest attitude error against the reference, powered;
     - ``burnout_error_deg``: the attitude error (pointing) at burnout, the first step after
       the thrust peak where the thrust falls to the powered threshold;
@@ -311,6 +318,8 @@ def outcome(record: Record, tvc, reference: Reference, model) -> Outcome:
     loaded = powered & (qbar > QBAR_MIN)
     alpha = record["alpha"]
     gimbal = np.maximum(np.abs(record["gimbal_pitch"]), np.abs(record["gimbal_yaw"]))
+    command = np.maximum(np.abs(record["command_pitch"]), np.abs(record["command_yaw"]))
+    clipped = (thrust > 0.0) & (command >= tvc.gimbal_limit)
     slew = np.maximum(
         np.abs(np.diff(record["gimbal_pitch"], prepend=0.0)),
         np.abs(np.diff(record["gimbal_yaw"], prepend=0.0)),
@@ -328,8 +337,7 @@ def outcome(record: Record, tvc, reference: Reference, model) -> Outcome:
         peak_alpha_deg=math.degrees(float(alpha[loaded].max())),
         peak_qbar_alpha_kpa_deg=float((qbar * np.degrees(alpha))[loaded].max()) / 1000.0,
         peak_gimbal_deg=math.degrees(float(gimbal.max())),
-        time_at_gimbal_limit_s=float(np.count_nonzero(gimbal >= tvc.gimbal_limit * (1 - 1e-9)))
-        * DT,
+        time_at_gimbal_limit_s=float(np.count_nonzero(clipped)) * DT,
         time_at_rate_limit_s=float(np.count_nonzero(slew >= tvc.rate_limit * DT * (1 - 1e-6))) * DT,
         peak_error_deg=math.degrees(float(error[powered].max())),
         burnout_error_deg=math.degrees(float(error[burnout])),

@@ -410,6 +410,103 @@ def test_closed_loop_holds_attitude_within_the_gimbal_limit(example, spec):
     assert vacuum.apogee_m > tvc.apogee_m  # no drag
 
 
+def _commanded_flight(tmp_path, model, spec, amplitude: float, frequency: float, start: float):
+    """A flight whose pitch command is the known δ_cmd(t) = amplitude·sin(2π f (t − start))
+    for start ≤ t < start + 1 s and 0 otherwise (a ``<system>`` on the simulation time in
+    place of the controller; yaw 0): its record, with the commands, in the Monte Carlo's
+    columns."""
+    from xml.etree.ElementTree import Element, SubElement
+
+    from tvcaero.export.jsbsim import write_root
+
+    t = "simulation/sim-time-sec"
+
+    def node(parent, tag, *children):
+        element = SubElement(parent, tag)
+        for child in children:
+            if isinstance(child, str):
+                SubElement(element, "property").text = child
+            elif isinstance(child, float):
+                SubElement(element, "value").text = repr(child)
+            else:
+                child(element)
+        return element
+
+    def nest(tag, *children):
+        return lambda parent: node(parent, tag, *children)
+
+    system = Element("system", name="known command")
+    channel = SubElement(system, "channel", name="known command")
+    pitch = SubElement(channel, "fcs_function", name="fcs/test/pitch-command")
+    wave = nest(
+        "product",
+        amplitude,
+        nest("sin", nest("product", 2 * math.pi * frequency, nest("difference", t, start))),
+    )
+    window = nest("lt", nest("abs", nest("difference", t, start + 0.5)), 0.5)
+    node(SubElement(pitch, "function"), "ifthen", window, wave, 0.0)
+    SubElement(pitch, "output").text = GIMBAL_COMMANDS[0]
+    yaw = SubElement(channel, "fcs_function", name="fcs/test/yaw-command")
+    SubElement(SubElement(yaw, "function"), "value").text = "0.0"
+    SubElement(yaw, "output").text = GIMBAL_COMMANDS[1]
+    name = write_root(model, spec, tmp_path, str(COEFFICIENTS), controller=system)
+    setup = flight.Setup(
+        root=str(tmp_path), name=name, rail_length=spec.rail_length,
+        columns=flight.OUTCOME_COLUMNS, coast=flight.COAST_COLUMNS,
+    )  # fmt: skip
+    return flight.fly(setup)
+
+
+def _actuator(command: np.ndarray, tvc, dt: float) -> tuple[np.ndarray, np.ndarray]:
+    """The gimbal channel by hand, step by step: the command clipped to ± the limit, JSBSim's
+    Tustin lag y_n = a(x_n + x_{n−1}) + b y_{n−1} (a = C1 dt/(2 + C1 dt), b = (2 − C1 dt)/
+    (2 + C1 dt), C1 = 1/τ) and the rate limiter moving its output toward y_n by at most
+    rate·dt: the positions and whether each step was rate-limited."""
+    c1 = 1.0 / tvc.time_constant
+    a, b = c1 * dt / (2 + c1 * dt), (2 - c1 * dt) / (2 + c1 * dt)
+    x_before = y = out = 0.0
+    positions, limited = [], []
+    for x in np.clip(command, -tvc.gimbal_limit, tvc.gimbal_limit):
+        y = a * (x + x_before) + b * y
+        x_before = x
+        step = y - out
+        limited.append(abs(step) > tvc.rate_limit * dt)
+        out += float(np.clip(step, -tvc.rate_limit * dt, tvc.rate_limit * dt))
+        positions.append(out)
+    return np.array(positions), np.array(limited)
+
+
+@pytest.mark.parametrize("frequency", [2.0, 4.0])
+def test_time_at_the_limits_of_a_known_command(tmp_path, model, spec, example, frequency):
+    """A command of twice the gimbal limit, sin(2π f t) for 1 s of the burn: the controller
+    asks for more than the limit while |sin| ≥ 1/2, 2/3 of the time (to within a step at
+    each of the 4f edges): time_at_gimbal_limit_s is 2/3 s, though the lagged gimbal never
+    quite reaches its stop (the position within 1e-9 of the limit counted about none of
+    it). The rate-limited time is the steps where the channel by hand (:func:`_actuator`,
+    its positions JSBSim's to 1e-12 rad) is rate-limited: none at 2 Hz (the clipped
+    command's slope, at most 2π·2·10°/s = 126°/s, is below the 150°/s limit), some at 4 Hz."""
+    p, _ = example
+    tvc = spec.tvc
+    record = _commanded_flight(tmp_path, model, spec, 2 * tvc.gimbal_limit, frequency, 2.0)
+    burning = record["thrust"] > 0
+    command = record["command_pitch"][burning]
+    expected_command = np.where(
+        np.abs(record["time"][burning] - 2.5) < 0.5,
+        2 * tvc.gimbal_limit * np.sin(2 * math.pi * frequency * (record["time"][burning] - 2.0)),
+        0.0,
+    )
+    lagging = np.abs(command - expected_command).max()
+    assert lagging < 2 * tvc.gimbal_limit * 2 * math.pi * frequency * flight.DT  # ≤ a step
+    result = flight.outcome(record, tvc, p.reference, p.model)
+    assert result.time_at_gimbal_limit_s == pytest.approx(2 / 3, abs=4 * frequency * flight.DT)
+    assert result.peak_gimbal_deg < math.degrees(tvc.gimbal_limit) * (1 - 1e-9)
+    positions, limited = _actuator(command, tvc, flight.DT)  # the coast's command is 0
+    assert positions == pytest.approx(record["gimbal_pitch"][burning], rel=0, abs=1e-12)
+    assert np.abs(record["gimbal_pitch"][~burning]).max() < 1e-9
+    assert result.time_at_rate_limit_s == pytest.approx(np.count_nonzero(limited) * flight.DT)
+    assert (np.count_nonzero(limited) > 0) == (frequency == 4.0)
+
+
 def test_rail_holds_the_attitude_until_its_length(example, spec):
     """Every flight leaves a rail of launch.rail_length: the attitude is the launch
     inclination until the height gain reaches rail_length·sin θ (85°), then it turns."""

@@ -143,6 +143,10 @@ class Record:
             return np.arccos(np.clip(np.cos(c["alpha_plane"]) * np.cos(c["beta"]), -1.0, 1.0))
         return self.columns[key]
 
+    def until(self, end: int) -> Record:
+        """The record's first `end` steps (views of its arrays)."""
+        return Record({k: v[:end] for k, v in self.columns.items()})
+
 
 def start(root: str, name: str, dt: float = DT):
     """A JSBSim executive on the pad of `root`'s aircraft `name`, motor lit, at step `dt`
@@ -184,8 +188,13 @@ def fly(setup: Setup) -> Record:
     read = type(nodes[0]).get_double_value
     coast_order = [n for n in order if n in coast]
     coast_nodes = [nodes[order.index(n)] for n in coast_order]
-    thrust = (1 + order.index("thrust") - (len(order) + 1)) if coast else 0  # in the last row
-    run, clock = fdm.run, fdm.get_sim_time
+    thrust = order.index("thrust") - len(order) if coast else 0  # in the last row
+    run = fdm.run
+    # the time after each step, JSBSim's clock summed as FGFDMExec sums it (sim_time += dt,
+    # checked against its clock at the end): not read each step
+    dt = fdm.get_delta_t()
+    times = np.cumsum(np.full(math.ceil(setup.t_max / dt) + 2, dt))
+    steps = 1 + int(np.count_nonzero(times[:-1] < setup.t_max))  # started before t_max
     rail_top = nodes[0].get_double_value()
     rail_top += setup.rail_length * math.sin(fdm["attitude/theta-rad"]) / M_PER_FT
     on_rail = setup.rail_length > 0.0
@@ -193,15 +202,14 @@ def fly(setup: Setup) -> Record:
         for prop in INTEGRATORS:
             fdm[prop] = HELD
     values = array("d")
-    append, keep = values.append, values.extend
-    recorded, width = nodes, len(nodes) + 1
+    keep = values.extend
+    recorded, width = nodes, len(nodes)
     lit, switch = False, None  # switch: the number of full rows before the coast's
     top, drop = -math.inf, 3.0 / M_PER_FT
-    while clock() < setup.t_max:
+    for _ in range(steps):
         run()
-        append(clock())
         keep(map(read, recorded))
-        h = values[1 - width]
+        h = values[-width]
         if on_rail and h >= rail_top:
             for prop in INTEGRATORS:
                 fdm[prop] = ROTATIONAL_INTEGRATOR
@@ -215,18 +223,24 @@ def fly(setup: Setup) -> Record:
                 lit = True
             elif lit:
                 switch = len(values) // width
-                recorded, width = coast_nodes, len(coast_nodes) + 1
+                recorded, width = coast_nodes, len(coast_nodes)
     data = np.frombuffer(values)
-    full = len(order) + 1
+    full = len(order)
     rows = len(data) // full if switch is None else switch
     head = data[: rows * full].reshape(rows, full)
     tail = data[rows * full :].reshape(-1, width) if switch is not None else None
-    columns = {"time": head[:, 0] if tail is None else np.concatenate((head[:, 0], tail[:, 0]))}
-    for i, n in enumerate(order, 1):
+    count = rows + (0 if tail is None else len(tail))
+    if fdm.get_sim_time() != times[count - 1]:
+        raise RuntimeError(
+            f"JSBSim's clock reads {fdm.get_sim_time()!r} s after {count} steps of {dt!r} s,"
+            f" not their sum {times[count - 1]!r}"
+        )
+    columns = {"time": times[:count]}
+    for i, n in enumerate(order):
         if tail is None:
             column = head[:, i]
         elif n in coast_order:
-            column = np.concatenate((head[:, i], tail[:, 1 + coast_order.index(n)]))
+            column = np.concatenate((head[:, i], tail[:, coast_order.index(n)]))
         else:
             column = np.concatenate((head[:, i], np.full(len(tail), math.nan)))
         columns[n] = column * PROPERTIES[n][1]
@@ -313,10 +327,17 @@ class Outcome:
 def outcome(record: Record, tvc, reference: Reference, model) -> Outcome:
     """The :class:`Outcome` of `record` (`tvc` the vehicle's :class:`Tvc`, `model` the
     :class:`~tvcaero.model.AeroModel` whose fitted range counts)."""
-    time, thrust, qbar = record["time"], record["thrust"], record["dynamic_pressure"]
+    thrust = record["thrust"]
     powered = thrust > ACTIVE_THRUST_FRACTION * thrust.max()
+    peak = int(np.argmax(thrust))
+    burnout = peak + int(np.argmax(~powered[peak:]))
+    # α and the attitude error only up to the last powered step and burnout (elementwise, so
+    # the same values as over the whole record, on about a third of its steps)
+    end = max(burnout, int(np.flatnonzero(powered)[-1])) + 1
+    burn, powered = record.until(end), powered[:end]
+    time, qbar = burn["time"], burn["dynamic_pressure"]
     loaded = powered & (qbar > QBAR_MIN)
-    alpha = record["alpha"]
+    alpha = burn["alpha"]
     gimbal = np.maximum(np.abs(record["gimbal_pitch"]), np.abs(record["gimbal_yaw"]))
     command = np.maximum(np.abs(record["command_pitch"]), np.abs(record["command_yaw"]))
     clipped = (thrust > 0.0) & (command >= tvc.gimbal_limit)
@@ -325,13 +346,12 @@ def outcome(record: Record, tvc, reference: Reference, model) -> Outcome:
         np.abs(np.diff(record["gimbal_yaw"], prepend=0.0)),
     )
     pitch, yaw = attitude_error(
-        record["phi"], record["theta"], record["psi"],
+        burn["phi"], burn["theta"], burn["psi"],
         np.interp(time, reference.time, reference.theta),
         np.interp(time, reference.time, reference.psi),
     )  # fmt: skip
     error = np.hypot(pitch, yaw)
-    burnout = int(np.argmax(thrust)) + int(np.argmax(~powered[np.argmax(thrust) :]))
-    outside = model.extrapolated(np.degrees(alpha[loaded]), record["mach"][loaded])
+    outside = model.extrapolated(np.degrees(alpha[loaded]), burn["mach"][loaded])
     return Outcome(
         apogee_m=float(record["height"].max()),
         peak_alpha_deg=math.degrees(float(alpha[loaded].max())),

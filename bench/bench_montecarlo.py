@@ -5,7 +5,8 @@
 - floor: the fins-only root (no controller, gimbal fixed at 0) loaded and stepped to apogee
   at the flights' step, reading only the height each step (the least a flight loop does);
 - flight: a Monte Carlo flight (``Job.fly``) all of it: drawing its row and model, writing
-  the root of the drawn vehicle with the controller's and the wind's components, loading it,
+  the root of the drawn vehicle with the controller's and the wind's components (in a folder
+  of the workflow's chunk jobs' $TMPDIR, :func:`tvcaero.control.flight_tmpdir`), loading it,
   flying to apogee off the rail with the controller in JSBSim, recording and computing the
   outcomes;
 - draw: :func:`tvcaero.control.montecarlo.draw` of flight 9,999 (O(1) in the index).
@@ -72,13 +73,14 @@ def main(argv: list[str] | None = None) -> None:
         ("jsbsim", "numpy"),
         f"CPU time of this process, {pairs} floor and flight pairs measured in alternation",
     )
-    from tvcaero.control import montecarlo
+    from tvcaero.control import flight_tmpdir, montecarlo
     from tvcaero.control.flight import DT
     from tvcaero.model import ExtrapolationWarning
 
     warnings.simplefilter("ignore", ExtrapolationWarning)
     config = montecarlo.MonteCarloConfig()
     floors, flights = [], []
+    tempfile.tempdir = flight_tmpdir()  # the flights' folders where the chunk jobs put them
     with tempfile.TemporaryDirectory() as directory:
         job = montecarlo.prepare(COEFFICIENTS, VEHICLE, config, directory)
         p = job.plan

@@ -9,6 +9,8 @@
 
 import json
 
+from tvcaero.control import flight_tmpdir
+
 TVC_VEHICLE = "examples/data/vehicle.yaml"
 # The rules of this file: a failure of only these leaves the default run's outputs (onerror).
 TVC_RULES = {
@@ -67,6 +69,10 @@ rule tvc:
 MONTECARLO = config["montecarlo"]
 MONTECARLO_SETTINGS = json.dumps(MONTECARLO, sort_keys=True)
 MONTECARLO_CHUNKS = range(-(-MONTECARLO["flights"] // MONTECARLO["chunk"]))
+# Each flight writes its JSBSim root into a folder of $TMPDIR and removes it: unless $TMPDIR
+# is set, the chunk jobs' is tmpfs where there is one (/dev/shm), not a disk
+# (tvcaero.control.flight_tmpdir).
+MONTECARLO_TMPDIR = flight_tmpdir()
 
 
 rule montecarlo_chunk:
@@ -85,6 +91,7 @@ rule montecarlo_chunk:
     threads: 1
     resources:
         mem_mb=600,
+        tmpdir=MONTECARLO_TMPDIR,
         # minutes: about 0.2 s of CPU per flight, generously, plus the plan
         runtime=lambda wildcards: 5 + MONTECARLO["chunk"] // 60,
     params:

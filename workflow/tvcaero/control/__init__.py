@@ -14,6 +14,9 @@
 Needs the optional extra ``[tvc]`` (``control``, ``jsbsim`` and ``tqdm``).
 """
 
+import os
+import tempfile
+
 from ..errors import TvcaeroError
 
 INSTALL_HINT = "pip install -e '.[tvc]'"
@@ -30,3 +33,20 @@ def require_extra() -> None:
             __import__(module)
         except ImportError:
             raise MissingExtraError(f"{module} is not installed: {INSTALL_HINT}") from None
+
+
+#: A memory-backed file system (Linux's tmpfs) for the Monte Carlo's flight folders.
+MEMORY_TMPDIR = "/dev/shm"
+
+
+def flight_tmpdir() -> str:
+    """The ``$TMPDIR`` of the Monte Carlo's jobs (``snakemake montecarlo``'s chunk rule): the
+    environment's ``$TMPDIR`` where it is set (the user's choice), else :data:`MEMORY_TMPDIR`
+    where it is a writable folder, else the system's temporary folder. Each flight writes its
+    JSBSim root (four files) into a folder of its own there and removes it: on this project's
+    ext4 disk the removal blocks about 15 ms a flight and the cycle costs about 1.4 ms of CPU,
+    on tmpfs 1 ms and 0.4 ms, for a flight of about 90 ms of CPU."""
+    memory = os.path.isdir(MEMORY_TMPDIR) and os.access(MEMORY_TMPDIR, os.W_OK | os.X_OK)
+    if memory and not os.environ.get("TMPDIR"):
+        return MEMORY_TMPDIR
+    return tempfile.gettempdir()

@@ -73,8 +73,9 @@ class Recorder:
         assert all(len(row) == len(columns) for row in rows), key
         self.tables[key] = {"columns": columns, "rows": rows}
 
-    def write(self, directory: Path = RESULTS) -> Path:
-        """Write ``<directory>/<name>.json`` and return its path."""
+    def write(self, directory: Path = RESULTS, load_end: float | None = None) -> Path:
+        """Write ``<directory>/<name>.json`` and return its path (`load_end`: the load at the
+        end of what was measured, when that is not now)."""
         result = {
             "benchmark": self.name,
             "command": self.command,
@@ -86,7 +87,7 @@ class Recorder:
                 "system": f"{platform.system()} {platform.release()}",
                 "load_average_1min": {
                     "start": round(self.load_at_start, 2),
-                    "end": round(os.getloadavg()[0], 2),
+                    "end": round(os.getloadavg()[0] if load_end is None else load_end, 2),
                 },
                 "niceness": os.nice(0),
             },

@@ -183,3 +183,58 @@ def test_a_flight_folder_survives_no_ending_signal(tmp_path, monkeypatch):
         assert _tvcaero_folders(tmp_path) == []
     finally:
         signal.signal(signal.SIGTERM, previous)
+
+
+def _bench_run_module():
+    import importlib.util
+
+    path = ROOT / "bench" / "bench_montecarlo_run.py"
+    spec = importlib.util.spec_from_file_location("bench_montecarlo_run", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_gnu_time_report_read_by_hand():
+    """bench_montecarlo_run reads GNU time -v's report: h:mm:ss and m:ss wall times, the user
+    and system CPU, the exit status (a report trimmed to those lines, values by hand)."""
+    module = _bench_run_module()
+    report = (
+        '\tCommand being timed: "snakemake montecarlo --cores 2"\n'
+        "\tUser time (seconds): 1500.25\n\tSystem time (seconds): 86.75\n"
+        "\tPercent of CPU this job got: 57%\n"
+        "\tElapsed (wall clock) time (h:mm:ss or m:ss): {wall}\n\tExit status: 0\n"
+    )
+    parsed = module.read_time_report(report.format(wall="46:20.12"))
+    assert parsed == {"user": 1500.25, "system": 86.75, "wall": 46 * 60 + 20.12, "status": 0}
+    assert module.read_time_report(report.format(wall="1:02:03"))["wall"] == 3723.0
+    assert module.read_loads("2026-12-25T06:12:10Z 6.67 5.89 3.50 8/159 1\nt 7.5 6 4 1/2 3\n") == [
+        6.67,
+        7.5,
+    ]
+
+
+def test_readme_quotes_the_recorded_run_of_configs_flights():
+    """The README's measured time of config.yaml's Monte Carlo is the one recorded in
+    bench/results/bench_montecarlo_run.json (GNU time's report of `snakemake montecarlo`,
+    python -m bench.bench_montecarlo_run), for the flights config.yaml and the committed
+    runs.csv hold; the idle-machine figure is labelled an estimate."""
+    import json
+
+    import yaml
+
+    module = _bench_run_module()
+    values = json.loads((ROOT / "bench/results/bench_montecarlo_run.json").read_text())["values"]
+    config = yaml.safe_load((ROOT / "config.yaml").read_text())["montecarlo"]
+    assert (values["flights"], values["chunk"]) == (config["flights"], config["chunk"])
+    rows = (ROOT / "fits/montecarlo/runs.csv").read_text().count("\n") - 1
+    assert rows == values["flights"]
+    readme = " ".join((ROOT / "README.md").read_text().split())
+    loads = values["loads"]
+    sentence = (
+        f"{values['flights']:,} flights took {module._minutes(values['wall'])} "
+        f"({values['cpu']:,.0f} s of CPU, {100 * values['share']:.0f} % of the two cores, at a "
+        f"load average of {min(loads):.1f}–{max(loads):.1f}); on an idle 2-core machine about "
+        f"{module._minutes(values['idle_estimate'])} (estimated from the CPU time, not measured)"
+    )
+    assert sentence in readme, sentence

@@ -166,7 +166,10 @@ def main(argv: list[str] | None = None) -> None:
     recorder = record(
         read_time_report(Path(report).read_text()), samples, start, end, commit, args.cores
     )
-    recorder.command = " ".join(["python -m bench.bench_montecarlo_run --from", *args.made])
+    recorder.command = (
+        f"python -m bench.bench_montecarlo_run --from {Path(report).name} {Path(loads).name} "
+        f"{start} {end} {commit[:12]}"
+    )
     recorder.write(load_end=samples[-1])
     print(
         f"{recorder.values['flights']} flights: wall {recorder.values['wall']:.0f} s, CPU "

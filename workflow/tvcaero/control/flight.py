@@ -41,7 +41,7 @@ from ..export.english_units import (
     N_PER_LBF,
     PA_PER_PSF,
 )
-from ..export.jsbsim import GIMBAL_POSITIONS, MISALIGNMENTS
+from ..export.jsbsim import GIMBAL_COMMANDS, GIMBAL_POSITIONS, MISALIGNMENTS
 from .linear import Condition
 
 DT = 0.0025  # s, JSBSim's step (4 per controller sample at 100 Hz)
@@ -108,6 +108,8 @@ PROPERTIES = {
     "dynamic_pressure": ("aero/qbar-psf", PA_PER_PSF),
     "gimbal_pitch": (GIMBAL_POSITIONS[0], 1.0),
     "gimbal_yaw": (GIMBAL_POSITIONS[1], 1.0),
+    "command_pitch": (GIMBAL_COMMANDS[0], 1.0),
+    "command_yaw": (GIMBAL_COMMANDS[1], 1.0),
     "thrust": ("propulsion/engine[0]/thrust-lbs", N_PER_LBF),
     "altitude": ("position/h-sl-ft", M_PER_FT),
     "mass": ("inertia/mass-slugs", KG_PER_SLUG),
@@ -118,13 +120,13 @@ PROPERTIES = {
 #: The columns :func:`outcome` needs (a Monte Carlo flight records only these).
 OUTCOME_COLUMNS = (
     "height", "phi", "theta", "psi", "alpha_plane", "beta", "mach", "dynamic_pressure",
-    "gimbal_pitch", "gimbal_yaw", "thrust",
+    "gimbal_pitch", "gimbal_yaw", "command_pitch", "command_yaw", "thrust",
 )  # fmt: skip
 #: Every column (the nominal flight's, for the reference and the schedule; the figure's).
 COLUMNS = tuple(PROPERTIES)
 #: The columns :func:`outcome` needs after burnout (thrust 0 after it was lit: unpowered, so
-#: neither α, q̄ nor the attitude error counts there): the apogee, the gimbal returning to 0
-#: (its peak, its time at the limit and at the rate limit) and the thrust.
+#: neither α, q̄, the attitude error nor the clipped command counts there): the apogee, the
+#: gimbal returning to 0 (its peak and its time at the rate limit) and the thrust.
 COAST_COLUMNS = ("height", "gimbal_pitch", "gimbal_yaw", "thrust")
 
 
@@ -140,6 +142,10 @@ class Record:
             c = self.columns
             return np.arccos(np.clip(np.cos(c["alpha_plane"]) * np.cos(c["beta"]), -1.0, 1.0))
         return self.columns[key]
+
+    def until(self, end: int) -> Record:
+        """The record's first `end` steps (views of its arrays)."""
+        return Record({k: v[:end] for k, v in self.columns.items()})
 
 
 def start(root: str, name: str, dt: float = DT):
@@ -182,8 +188,13 @@ def fly(setup: Setup) -> Record:
     read = type(nodes[0]).get_double_value
     coast_order = [n for n in order if n in coast]
     coast_nodes = [nodes[order.index(n)] for n in coast_order]
-    thrust = (1 + order.index("thrust") - (len(order) + 1)) if coast else 0  # in the last row
-    run, clock = fdm.run, fdm.get_sim_time
+    thrust = order.index("thrust") - len(order) if coast else 0  # in the last row
+    run = fdm.run
+    # the time after each step, JSBSim's clock summed as FGFDMExec sums it (sim_time += dt,
+    # checked against its clock at the end): not read each step
+    dt = fdm.get_delta_t()
+    times = np.cumsum(np.full(math.ceil(setup.t_max / dt) + 2, dt))
+    steps = 1 + int(np.count_nonzero(times[:-1] < setup.t_max))  # started before t_max
     rail_top = nodes[0].get_double_value()
     rail_top += setup.rail_length * math.sin(fdm["attitude/theta-rad"]) / M_PER_FT
     on_rail = setup.rail_length > 0.0
@@ -191,15 +202,14 @@ def fly(setup: Setup) -> Record:
         for prop in INTEGRATORS:
             fdm[prop] = HELD
     values = array("d")
-    append, keep = values.append, values.extend
-    recorded, width = nodes, len(nodes) + 1
+    keep = values.extend
+    recorded, width = nodes, len(nodes)
     lit, switch = False, None  # switch: the number of full rows before the coast's
     top, drop = -math.inf, 3.0 / M_PER_FT
-    while clock() < setup.t_max:
+    for _ in range(steps):
         run()
-        append(clock())
         keep(map(read, recorded))
-        h = values[1 - width]
+        h = values[-width]
         if on_rail and h >= rail_top:
             for prop in INTEGRATORS:
                 fdm[prop] = ROTATIONAL_INTEGRATOR
@@ -213,18 +223,24 @@ def fly(setup: Setup) -> Record:
                 lit = True
             elif lit:
                 switch = len(values) // width
-                recorded, width = coast_nodes, len(coast_nodes) + 1
+                recorded, width = coast_nodes, len(coast_nodes)
     data = np.frombuffer(values)
-    full = len(order) + 1
+    full = len(order)
     rows = len(data) // full if switch is None else switch
     head = data[: rows * full].reshape(rows, full)
     tail = data[rows * full :].reshape(-1, width) if switch is not None else None
-    columns = {"time": head[:, 0] if tail is None else np.concatenate((head[:, 0], tail[:, 0]))}
-    for i, n in enumerate(order, 1):
+    count = rows + (0 if tail is None else len(tail))
+    if fdm.get_sim_time() != times[count - 1]:
+        raise RuntimeError(
+            f"JSBSim's clock reads {fdm.get_sim_time()!r} s after {count} steps of {dt!r} s,"
+            f" not their sum {times[count - 1]!r}"
+        )
+    columns = {"time": times[:count]}
+    for i, n in enumerate(order):
         if tail is None:
             column = head[:, i]
         elif n in coast_order:
-            column = np.concatenate((head[:, i], tail[:, 1 + coast_order.index(n)]))
+            column = np.concatenate((head[:, i], tail[:, coast_order.index(n)]))
         else:
             column = np.concatenate((head[:, i], np.full(len(tail), math.nan)))
         columns[n] = column * PROPERTIES[n][1]
@@ -283,8 +299,13 @@ class Outcome:
     - ``peak_alpha_deg``, ``peak_qbar_alpha_kpa_deg``: the largest α and q̄·α over the powered
       phase above :data:`QBAR_MIN` (the load the airframe sees, not the α of low airspeed);
     - ``peak_gimbal_deg``: the largest gimbal deflection on either axis;
-    - ``time_at_gimbal_limit_s``, ``time_at_rate_limit_s``: time with either axis at the
-      gimbal limit, or moving at the actuator's rate limit;
+    - ``time_at_gimbal_limit_s``: time with the command on either axis clipped by the gimbal
+      limit (|δ_cmd| ≥ the limit, the gimbal channel's clip before the actuator, and the
+      controller's anti-windup test) while the motor burns (thrust > 0): the controller asks
+      for more than the gimbal has. Not the actuator's position at the limit: its lag closes on
+      the stop asymptotically and never reaches it;
+    - ``time_at_rate_limit_s``: time with either axis moving at the actuator's rate limit
+      (JSBSim's rate limiter moves its output by exactly rate·dt a step while it limits);
     - ``peak_error_deg``: the largest attitude error against the reference, powered;
     - ``burnout_error_deg``: the attitude error (pointing) at burnout, the first step after
       the thrust peak where the thrust falls to the powered threshold;
@@ -306,30 +327,37 @@ class Outcome:
 def outcome(record: Record, tvc, reference: Reference, model) -> Outcome:
     """The :class:`Outcome` of `record` (`tvc` the vehicle's :class:`Tvc`, `model` the
     :class:`~tvcaero.model.AeroModel` whose fitted range counts)."""
-    time, thrust, qbar = record["time"], record["thrust"], record["dynamic_pressure"]
+    thrust = record["thrust"]
     powered = thrust > ACTIVE_THRUST_FRACTION * thrust.max()
+    peak = int(np.argmax(thrust))
+    burnout = peak + int(np.argmax(~powered[peak:]))
+    # α and the attitude error only up to the last powered step and burnout (elementwise, so
+    # the same values as over the whole record, on about a third of its steps)
+    end = max(burnout, int(np.flatnonzero(powered)[-1])) + 1
+    burn, powered = record.until(end), powered[:end]
+    time, qbar = burn["time"], burn["dynamic_pressure"]
     loaded = powered & (qbar > QBAR_MIN)
-    alpha = record["alpha"]
+    alpha = burn["alpha"]
     gimbal = np.maximum(np.abs(record["gimbal_pitch"]), np.abs(record["gimbal_yaw"]))
+    command = np.maximum(np.abs(record["command_pitch"]), np.abs(record["command_yaw"]))
+    clipped = (thrust > 0.0) & (command >= tvc.gimbal_limit)
     slew = np.maximum(
         np.abs(np.diff(record["gimbal_pitch"], prepend=0.0)),
         np.abs(np.diff(record["gimbal_yaw"], prepend=0.0)),
     )
     pitch, yaw = attitude_error(
-        record["phi"], record["theta"], record["psi"],
+        burn["phi"], burn["theta"], burn["psi"],
         np.interp(time, reference.time, reference.theta),
         np.interp(time, reference.time, reference.psi),
     )  # fmt: skip
     error = np.hypot(pitch, yaw)
-    burnout = int(np.argmax(thrust)) + int(np.argmax(~powered[np.argmax(thrust) :]))
-    outside = model.extrapolated(np.degrees(alpha[loaded]), record["mach"][loaded])
+    outside = model.extrapolated(np.degrees(alpha[loaded]), burn["mach"][loaded])
     return Outcome(
         apogee_m=float(record["height"].max()),
         peak_alpha_deg=math.degrees(float(alpha[loaded].max())),
         peak_qbar_alpha_kpa_deg=float((qbar * np.degrees(alpha))[loaded].max()) / 1000.0,
         peak_gimbal_deg=math.degrees(float(gimbal.max())),
-        time_at_gimbal_limit_s=float(np.count_nonzero(gimbal >= tvc.gimbal_limit * (1 - 1e-9)))
-        * DT,
+        time_at_gimbal_limit_s=float(np.count_nonzero(clipped)) * DT,
         time_at_rate_limit_s=float(np.count_nonzero(slew >= tvc.rate_limit * DT * (1 - 1e-6))) * DT,
         peak_error_deg=math.degrees(float(error[powered].max())),
         burnout_error_deg=math.degrees(float(error[burnout])),

@@ -185,9 +185,13 @@ def test_a_flight_folder_survives_no_ending_signal(tmp_path, monkeypatch):
         signal.signal(signal.SIGTERM, previous)
 
 
-def _bench_run_module():
+def _bench_run_module(monkeypatch):
+    """bench/bench_montecarlo_run.py as a module, with the repository on the path for its
+    ``bench`` package (as ``python -m bench.bench_montecarlo_run`` from the root has it; a
+    bare ``pytest`` does not put the working folder on the path)."""
     import importlib.util
 
+    monkeypatch.syspath_prepend(str(ROOT))
     path = ROOT / "bench" / "bench_montecarlo_run.py"
     spec = importlib.util.spec_from_file_location("bench_montecarlo_run", path)
     module = importlib.util.module_from_spec(spec)
@@ -195,10 +199,10 @@ def _bench_run_module():
     return module
 
 
-def test_gnu_time_report_read_by_hand():
+def test_gnu_time_report_read_by_hand(monkeypatch):
     """bench_montecarlo_run reads GNU time -v's report: h:mm:ss and m:ss wall times, the user
     and system CPU, the exit status (a report trimmed to those lines, values by hand)."""
-    module = _bench_run_module()
+    module = _bench_run_module(monkeypatch)
     report = (
         '\tCommand being timed: "snakemake montecarlo --cores 2"\n'
         "\tUser time (seconds): 1500.25\n\tSystem time (seconds): 86.75\n"
@@ -214,7 +218,7 @@ def test_gnu_time_report_read_by_hand():
     ]
 
 
-def test_readme_quotes_the_recorded_run_of_configs_flights():
+def test_readme_quotes_the_recorded_run_of_configs_flights(monkeypatch):
     """The README's measured time of config.yaml's Monte Carlo is the one recorded in
     bench/results/bench_montecarlo_run.json (GNU time's report of `snakemake montecarlo`,
     python -m bench.bench_montecarlo_run), for the flights config.yaml and the committed
@@ -223,7 +227,7 @@ def test_readme_quotes_the_recorded_run_of_configs_flights():
 
     import yaml
 
-    module = _bench_run_module()
+    module = _bench_run_module(monkeypatch)
     values = json.loads((ROOT / "bench/results/bench_montecarlo_run.json").read_text())["values"]
     config = yaml.safe_load((ROOT / "config.yaml").read_text())["montecarlo"]
     assert (values["flights"], values["chunk"]) == (config["flights"], config["chunk"])

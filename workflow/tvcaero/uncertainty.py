@@ -344,11 +344,15 @@ def _t_set(problem, grid, sse, t_best, limit):
         if not 0 <= i + step < grid.size:
             ends.append((float(grid[i]), False))
             continue
+
+        def excess(t):
+            return projection.conditional(*problem, [t])[1][0] - limit
+
+        if excess(grid[i]) >= 0:  # the threshold's rise is below S's rounding (noiseless data)
+            ends.append((float(grid[i]), True))
+            continue
         pair = sorted((grid[i], grid[i + step]))
-        root = optimize.brentq(
-            lambda t: projection.conditional(*problem, [t])[1][0] - limit, *pair, xtol=1e-15
-        )
-        ends.append((float(root), True))
+        ends.append((float(optimize.brentq(excess, *pair, xtol=1e-15)), True))
     return ends
 
 

@@ -126,6 +126,10 @@ def test_cached_record_names_the_case_as_the_manifest_does_now(tmp_path):
     assert all(used.startswith(f"{CASE}, line ") for used in record["tables_used"])
     assert str(tmp_path) not in (tmp_path / "moved.json").read_text()
     assert len(list(cache.glob("*.json"))) == 2  # reused, not reduced again
+    # an entry holds what the exports' content determines, not the names the manifest gives
+    assert not any(
+        '"case":' in p.read_text() or '"file":' in p.read_text() for p in cache.glob("*.json")
+    )
 
 
 def test_temporary_file_of_a_killed_run_is_removed(tmp_path):

@@ -4,7 +4,6 @@ the JSON form round-trips any record."""
 
 from __future__ import annotations
 
-import dataclasses
 import json
 
 import pytest
@@ -121,10 +120,3 @@ def test_a_truncated_cases_file_is_reported_not_raised_as_json_error(finished_ru
     path.write_text((finished_run / "build" / "cases.json").read_text()[:100])
     with pytest.raises(TvcaeroError, match=rf"^{path}: cannot read the case records"):
         read_records(path)
-
-
-def test_renamed_keeps_everything_but_the_names(finished_run):
-    (record, *_) = read_records(finished_run / "build" / "cases.json")
-    moved = record.renamed("moved", "elsewhere/moved.frp")
-    assert (moved.case, moved.file) == ("moved", "elsewhere/moved.frp")
-    assert dataclasses.replace(moved, case=record.case, file=record.file) == record

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -70,10 +70,6 @@ class CaseRecord:
     convergence: Mapping[str, WindowSummary]
     reconstructed: bool
 
-    @property
-    def tables_used(self) -> tuple[str, ...]:
-        return self.loads.tables_used
-
     def to_json(self) -> dict[str, Any]:
         """The record as one flat JSON object: ``case``, ``file``, ``sha256``, the state's and
         the loads' fields, ``converged``, ``convergence`` (quantity → statistics),
@@ -111,11 +107,6 @@ class CaseRecord:
             },
             reconstructed=data["reconstructed"],
         )
-
-    def renamed(self, case: str, file: str) -> CaseRecord:
-        """The record under the manifest's present names (a cached reduction of a moved or
-        renamed case)."""
-        return dataclasses.replace(self, case=case, file=file)
 
 
 def _fields(kind: type, data: Mapping[str, Any]) -> dict[str, Any]:
@@ -157,7 +148,7 @@ def histories_of(stats: Mapping[str, WindowStats]) -> dict[str, dict[str, Any]]:
     return {name: s.as_dict() for name, s in sorted(stats.items())}
 
 
-def write_histories(path: str | Path, histories: Iterable[tuple[str, Mapping[str, Any]]]) -> None:
-    """Write ``build/histories.json``: case → quantity → window statistics and history, for
-    the cases with report-file histories only (:func:`histories_of`)."""
-    write_atomic(path, dumps_json({case: h for case, h in histories if h}, compact=True))
+def write_histories(path: str | Path, histories: Mapping[str, Mapping[str, Any]]) -> None:
+    """Write ``build/histories.json``: case → quantity → window statistics and history
+    (:func:`histories_of`), for the cases with report-file histories."""
+    write_atomic(path, dumps_json(histories, compact=True))

@@ -50,8 +50,9 @@ def reduce_cases_step(
     SHA-256), so one changed export costs one reduction, not one per case. Every failing case
     is reported, not only the first.
 
-    The cache holds only what the exports' content determines; each record's ``case`` and
-    ``file`` are those of the manifest now.
+    The cache holds only what the exports' content determines (a record without its ``case``
+    and ``file``, and its histories); each record's ``case`` and ``file`` are those of the
+    manifest now.
     """
     from .cache import RecordCache
     from .caserecord import CaseRecord, write_histories, write_records
@@ -75,13 +76,14 @@ def reduce_cases_step(
             except TvcaeroError as e:
                 problems.append(str(e))
                 continue
-            content = dumps_json(
-                {"record": record.to_json(), "histories": stats}, compact=True
-            ).rstrip("\n")
+            named = record.to_json()
+            rest = {k: v for k, v in named.items() if k not in ("case", "file")}
+            content = dumps_json({"record": rest, "histories": stats}, compact=True).rstrip("\n")
             store.put(key, content)
             reduced += 1
         cached = json.loads(content)
-        records.append(CaseRecord.from_json(cached["record"]).renamed(case, entry["file"]))
+        names = {"case": case, "file": entry["file"]}
+        records.append(CaseRecord.from_json({**cached["record"], **names}))
         if cached["histories"]:
             case_histories[case] = cached["histories"]
     store.keep_only(keys)  # entries of cases no longer as they were
@@ -96,7 +98,7 @@ def reduce_cases_step(
         cache,
     )
     write_records(output, records)
-    write_histories(histories, case_histories.items())
+    write_histories(histories, case_histories)
     for record in records:  # in the log, which a failed fit leaves (unlike `output`)
         loads = record.loads
         log.info(
@@ -154,10 +156,9 @@ def reduce_case_record(
     from .reduce import FlightState, reduce_case
 
     loads = read_case(exports, settings, case)
+    flight = FlightState(**state)
     try:
-        result = reduce_case(
-            loads, FlightState(**state), frame=settings.frame, reference=settings.reference
-        )
+        result = reduce_case(loads, flight, frame=settings.frame, reference=settings.reference)
     except ReductionError as e:
         raise ReductionError(f"{', '.join(sorted(exports))}: {e}") from e
     stats = loads.statistics
@@ -166,7 +167,7 @@ def reduce_case_record(
         case=case,
         file=file,
         sha256=_combined_sha256(exports),
-        state=FlightState(**state),
+        state=flight,
         loads=dataclasses.replace(result, tables_used=used),
         converged=converged(stats, settings.convergence),
         convergence={name: WindowSummary.of(s) for name, s in sorted(stats.items())},

@@ -5,7 +5,7 @@
 #                                  products: the loads and C_L, C_D, C_M of every case (a case
 #                                  whose inputs did not change comes from build/cache/), the
 #                                  models, regression and lookup tables, figures
-#     -> fits/                     publish: swapped in whole (tvcaero.publish) only once every
+#     -> fits/                     publish: swapped in whole (tvcaero.pipeline.publish) only once every
 #                                  step has succeeded, so a failed or killed run leaves the
 #                                  last good results untouched
 from snakemake.utils import min_version
@@ -14,7 +14,7 @@ min_version("9.20")
 
 
 # No `configfile:` directive: Snakemake's loader would evaluate YTE templates (code) in
-# config.yaml. workflow/rules/common.smk reads it as plain data (tvcaero.configfile).
+# config.yaml. workflow/rules/common.smk reads it as plain data (tvcaero.settings.configfile).
 report: "workflow/report/workflow.rst"
 
 
@@ -43,8 +43,8 @@ onstart:
 
 
 # Snakemake keeps the process alive for up to a second after the last job (its scheduler's
-# timer); the run is over here, so release it (tvcaero.snakemake_timer), and leave the
-# process's objects to its exit (tvcaero.exitgc: its shutdown then skips collecting them).
+# timer); the run is over here, so release it (tvcaero.workarounds.snakemake_timer), and leave the
+# process's objects to its exit (tvcaero.workarounds.exitgc: its shutdown then skips collecting them).
 onsuccess:
     release_exit_timer(workflow.scheduler)
     leave_objects_to_exit()

@@ -1,7 +1,7 @@
 """The figures' drawing time with TrueType (Type 42) fonts in the PDFs against matplotlib's
 default Type 3, and against Type 42 with the fonts' layout tables kept (without
-:mod:`tvcaero.pdffonts`), side by side in one run: interleaved, the fastest of five of each,
-each run in a new process (matplotlib 3.11 cannot switch font types within one process: its
+:mod:`tvcaero.workarounds.pdffonts`), side by side in one run: interleaved, the fastest of five of
+each, each run in a new process (matplotlib 3.11 cannot switch font types within one process: its
 glyph subsets are shared) and timed inside it, imports excluded.
 
 Run from the repository root: ``python -m bench.bench_figures``; the result is written to
@@ -16,18 +16,18 @@ import tempfile
 from pathlib import Path
 
 from bench.results import Recorder
-from tvcaero import figures
+from tvcaero.products import figures
 
 ROOT = Path(__file__).resolve().parent.parent
 _DRAW = """
 import contextlib, json, sys, time
 from pathlib import Path
 import pandas as pd
-from tvcaero import figures
+from tvcaero.products import figures
 if sys.argv[4] == "keep":  # the layout tables kept: what matplotlib embeds by itself
     figures.layout_tables_dropped = contextlib.nullcontext
-from tvcaero.tables import CASE_COLUMNS
-from tvcaero.view import FittedView
+from tvcaero.products.tables import CASE_COLUMNS
+from tvcaero.fit.view import FittedView
 fits = Path(sys.argv[1])
 document = json.loads((fits / "coefficients.json").read_text())
 cases = pd.read_csv(fits / "cases.csv").rename(columns={v: k for k, v in CASE_COLUMNS.items()})
@@ -39,7 +39,7 @@ print(time.perf_counter() - start)
 
 def _draw(style: Path, out: Path, layout_tables: str = "drop") -> float:
     """Seconds to draw and write every figure once with `style`, in a new process, the PDFs'
-    font layout tables dropped (tvcaero.pdffonts) or kept (`layout_tables` "keep")."""
+    font layout tables dropped (tvcaero.workarounds.pdffonts) or kept (`layout_tables` "keep")."""
     command = [sys.executable, "-c", _DRAW, str(ROOT / "fits"), str(out), str(style), layout_tables]
     return float(subprocess.run(command, check=True, capture_output=True, text=True).stdout)
 
@@ -54,7 +54,7 @@ def main() -> None:
     variants = {  # name: (PDF font type, the fonts' layout tables)
         "Type  3": (3, "drop"),  # matplotlib's default
         "Type 42": (42, "drop"),  # the pipeline's style
-        "Type 42, layout tables kept": (42, "keep"),  # without tvcaero.pdffonts
+        "Type 42, layout tables kept": (42, "keep"),  # without tvcaero.workarounds.pdffonts
     }
     with tempfile.TemporaryDirectory() as scratch:
         styles = {}

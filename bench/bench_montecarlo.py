@@ -50,7 +50,7 @@ def cpu_best(function, repeats: int = 3) -> float:
 
 def bare(root: str, name: str) -> None:
     from tvcaero.control.flight import start
-    from tvcaero.export.english_units import M_PER_FT
+    from tvcaero.settings.english_units import M_PER_FT
 
     fdm = start(root, name)
     height = fdm.get_property_manager().get_node("position/h-agl-ft").get_double_value
@@ -75,7 +75,7 @@ def main(argv: list[str] | None = None) -> None:
     )
     from tvcaero.control import flight_tmpdir, montecarlo
     from tvcaero.control.flight import DT
-    from tvcaero.model import ExtrapolationWarning
+    from tvcaero.model.evaluator import ExtrapolationWarning
 
     warnings.simplefilter("ignore", ExtrapolationWarning)
     config = montecarlo.MonteCarloConfig()

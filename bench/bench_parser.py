@@ -2,10 +2,10 @@
 
 The transcript is the bundled example's tables (every case's Forces report) repeated until the
 file is about 50 MB, as a long run that printed its tables many times would be. Prints MB/s of
-``tvcaero.readers.fluent_tables.read_blocks`` and of ``Path.read_text().split()`` measured in
-the same run, and their ratio. Then the same for an SU2 history (:mod:`tvcaero.readers.su2`): the
-example's SU2 form (``HISTORY_OUTPUT= (ITER, AERO_COEFF)``) with its rows repeated to about 50 MB
-(a long unsteady run), ``parse_history`` against ``str.split`` of the same text.
+``tvcaero.cases.readers.fluent_tables.read_blocks`` and of ``Path.read_text().split()`` measured in
+the same run, and their ratio. Then the same for an SU2 history (:mod:`tvcaero.cases.readers.su2`):
+the example's SU2 form (``HISTORY_OUTPUT= (ITER, AERO_COEFF)``) with its rows repeated to about 50
+MB (a long unsteady run), ``parse_history`` against ``str.split`` of the same text.
 """
 
 from __future__ import annotations
@@ -14,11 +14,11 @@ import tempfile
 from pathlib import Path
 
 from bench.timing import best_of
-from tvcaero.example import example_cases, half_model_tables
-from tvcaero.example_su2 import case_history
-from tvcaero.readers.fluent_tables import read_blocks
-from tvcaero.readers.openfoam_layouts import parse_foam_file
-from tvcaero.readers.su2 import parse_history
+from tvcaero.cases.readers.fluent_tables import read_blocks
+from tvcaero.cases.readers.openfoam_layouts import parse_foam_file
+from tvcaero.cases.readers.su2 import parse_history
+from tvcaero.example.su2 import case_history
+from tvcaero.example.table2 import example_cases, half_model_tables
 
 TARGET_BYTES = 50_000_000
 
@@ -45,7 +45,7 @@ def main() -> None:
 def openfoam() -> None:
     """The OpenFOAM reader on one ESI force.dat of about 50 MB (the example's first case,
     its rows repeated with increasing times), against ``str.split`` of the same text."""
-    from tvcaero.example_openfoam import openfoam_case_files
+    from tvcaero.example.openfoam import openfoam_case_files
 
     text = openfoam_case_files(example_cases()[0])["postProcessing/forces/300/force.dat"]
     header, rows = text[: text.index("\n301 ") + 1], text[text.index("\n301 ") + 1 :]

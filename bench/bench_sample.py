@@ -17,7 +17,7 @@ from pathlib import Path
 from bench.results import Recorder
 from bench.timing import best_of
 from tvcaero import AeroModel
-from tvcaero.document import load_json
+from tvcaero.fit.document import load_json
 
 COEFFICIENTS = Path(__file__).resolve().parent.parent / "fits" / "coefficients.json"
 

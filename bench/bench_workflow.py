@@ -135,7 +135,7 @@ def split_text(times: dict[str, float], total: float) -> str:
 def new_cfd_result(exports: Path, form: str, step: int) -> None:
     """Write new exports for the first case of the manifest, as a rerun of that CFD case would:
     the example generator's coefficients for its α and Mach, raised by `step` × 0.1 %."""
-    from tvcaero.example import example_cases, half_model_histories, half_model_tables
+    from tvcaero.example.table2 import example_cases, half_model_histories, half_model_tables
 
     with (exports / "cases.csv").open() as handle:
         row = next(csv.DictReader(handle))

@@ -32,7 +32,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     from tvcaero.control.closed_loop import run  # says how to install jsbsim and control
     from tvcaero.errors import TvcaeroError
-    from tvcaero.model import ExtrapolationWarning
+    from tvcaero.model.evaluator import ExtrapolationWarning
 
     warnings.simplefilter("ignore", ExtrapolationWarning)  # α beyond 5° at lift-off
     try:

@@ -202,7 +202,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
 
     from tvcaero.errors import TvcaeroError
-    from tvcaero.model import ExtrapolationWarning
+    from tvcaero.model.evaluator import ExtrapolationWarning
 
     try:
         import rocketpy  # noqa: F401

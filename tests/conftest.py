@@ -73,9 +73,9 @@ def recorded_versions_installed() -> tuple[bool, dict[str, str]]:
 
 
 def reduced(exports, **arguments) -> dict:
-    """The JSON object of the case record that `tvcaero.steps.reduce_case_record` makes of
+    """The JSON object of the case record that `tvcaero.pipeline.steps.reduce_case_record` makes of
     `exports` (as ``build/cases.json`` holds it; histories apart)."""
-    from tvcaero.steps import reduce_case_record
+    from tvcaero.pipeline.steps import reduce_case_record
 
     record, _ = reduce_case_record(exports, **arguments)
     return record.to_json()

@@ -1,4 +1,4 @@
-"""The ICAO standard atmosphere of tvcaero.atmosphere, checked against the ISA tables and
+"""The ICAO standard atmosphere of tvcaero.aero.atmosphere, checked against the ISA tables and
 against ambiance.Atmosphere (the reference implementation) over its whole range."""
 
 from __future__ import annotations
@@ -11,7 +11,7 @@ from ambiance import Atmosphere
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from tvcaero.atmosphere import AtmosphereRangeError, standard_atmosphere
+from tvcaero.aero.atmosphere import AtmosphereRangeError, standard_atmosphere
 from tvcaero.errors import TvcaeroError
 
 R_EARTH = 6_356_766.0  # m, ICAO Doc 7488 (ambiance.CONST.r); typed here, not read from ambiance

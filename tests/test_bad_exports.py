@@ -22,11 +22,11 @@ from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 from conftest import reduced
-from tvcaero.config import load_settings
+from tvcaero.cases.readers.fluent_reports import parse_report_file
+from tvcaero.cases.readers.fluent_tables import latest_tables, parse_blocks, read_blocks
 from tvcaero.errors import FitError, FluentParseError, ReductionError, TvcaeroError
-from tvcaero.fitting import fit_coefficient
-from tvcaero.readers.fluent_reports import parse_report_file
-from tvcaero.readers.fluent_tables import latest_tables, parse_blocks, read_blocks
+from tvcaero.fit.fitting import fit_coefficient
+from tvcaero.settings.config import load_settings
 
 ROOT = Path(__file__).resolve().parent.parent
 SAMPLES = ROOT / "tests" / "data" / "fluent-samples"
@@ -119,7 +119,7 @@ def test_utf16_without_bom_says_resave_as_utf8(tmp_path, order):
 def test_utf16_with_bom_still_reads_as_the_original():
     """With its BOM (a PowerShell redirect) UTF-16 is decoded: the same tables as the file."""
     data = b"\xff\xfe" + FX.read_text(encoding="ascii").encode("utf-16-le")
-    from tvcaero.readers.fluent_tables import decode
+    from tvcaero.cases.readers.fluent_tables import decode
 
     assert parse_blocks(decode(data, "fx"), str(FX)) == read_blocks(FX)
 

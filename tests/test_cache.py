@@ -16,10 +16,10 @@ import pytest
 import yaml
 
 from conftest import ROOT, copy_workflow, snakemake
-from tvcaero.config import load_settings
 from tvcaero.files import sha256
-from tvcaero.steps import reduce_cases_step
-from tvcaero.units import UnitCache, to_si
+from tvcaero.pipeline.steps import reduce_cases_step
+from tvcaero.settings.config import load_settings
+from tvcaero.settings.units import UnitCache, to_si
 
 SHIPPED = yaml.safe_load((ROOT / "config.yaml").read_text())
 CASE = "alpha5_mach0.5.frp"  # C_L = 0.46888 in the bundled example
@@ -306,9 +306,9 @@ def test_cache_key_follows_paths_within_the_case_not_where_the_case_is(tmp_path)
     """An OpenFOAM case's two `force.dat` files (first run in 0/, restart in 300/): renaming
     the restart's time directory (its start time) gives a new key although no byte changed,
     and moving the whole case folder keeps the key (the record does not depend on it)."""
-    from tvcaero.example import example_cases
-    from tvcaero.example_openfoam import openfoam_case_files
-    from tvcaero.steps import _cache_key
+    from tvcaero.example.openfoam import openfoam_case_files
+    from tvcaero.example.table2 import example_cases
+    from tvcaero.pipeline.steps import _cache_key
 
     def key_of(folder: Path) -> str:
         exports = sorted(str(p) for p in folder.rglob("*.dat"))

@@ -1,6 +1,6 @@
-"""The typed case record (tvcaero.caserecord): build/cases.json matches its schema and reads back
-into the records that wrote it; a damaged file stops with its name, the record and what is wrong;
-the JSON form round-trips any record."""
+"""The typed case record (tvcaero.cases.caserecord): build/cases.json matches its schema and reads
+back into the records that wrote it; a damaged file stops with its name, the record and what is
+wrong; the JSON form round-trips any record."""
 
 from __future__ import annotations
 
@@ -10,9 +10,9 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from tvcaero.caserecord import CaseRecord, WindowSummary, read_records, write_records
+from tvcaero.cases.caserecord import CaseRecord, WindowSummary, read_records, write_records
+from tvcaero.cases.reduce import CaseResult, FlightState
 from tvcaero.errors import TvcaeroError
-from tvcaero.reduce import CaseResult, FlightState
 
 _FINITE = st.floats(allow_nan=False, allow_infinity=False, width=64)
 _POSITIVE = st.floats(min_value=1e-6, max_value=1e9)

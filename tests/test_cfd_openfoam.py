@@ -22,12 +22,12 @@ import pytest
 import yaml
 
 from conftest import CODE_FILES, ROOT, copy_workflow, snakemake
-from tvcaero.config import load_settings
-from tvcaero.configfile import read_config
-from tvcaero.manifest import read_manifest
-from tvcaero.readers import read_case
-from tvcaero.readers.openfoam_layouts import parse_foam_file
-from tvcaero.reduce import FlightState, reduce_case
+from tvcaero.cases.manifest import read_manifest
+from tvcaero.cases.readers import read_case
+from tvcaero.cases.readers.openfoam_layouts import parse_foam_file
+from tvcaero.cases.reduce import FlightState, reduce_case
+from tvcaero.settings.config import load_settings
+from tvcaero.settings.configfile import read_config
 
 pytestmark = pytest.mark.skipif(
     shutil.which("rhoSimpleFoam") is None and not os.environ.get("CI"),

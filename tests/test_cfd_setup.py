@@ -16,18 +16,18 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from conftest import CODE_FILES, ROOT, changed, copy_workflow, snakemake
-from tvcaero.barrowman import body_segment, estimate
+from tvcaero.aero.barrowman import body_segment, estimate
+from tvcaero.aero.damping import FinGeometry
+from tvcaero.aero.shape import Body, FinSet
+from tvcaero.cases.manifest import read_manifest
 from tvcaero.cfd import case as cfd_case
 from tvcaero.cfd import mesh as cfd_mesh
 from tvcaero.cfd.gci import grid_index
 from tvcaero.cfd.run import summary, surface
-from tvcaero.cfd.shape import Body, FinSet
 from tvcaero.cfd.surface import AROUND, FIN_EMBEDDING, PATCHES, body_mesh, fin_mesh, stl_text
-from tvcaero.config import load_settings
-from tvcaero.configfile import read_config
-from tvcaero.damping import FinGeometry
 from tvcaero.errors import ConfigError, TvcaeroError
-from tvcaero.manifest import read_manifest
+from tvcaero.settings.config import load_settings
+from tvcaero.settings.configfile import read_config
 
 EXAMPLE = ROOT / "examples/basic_finner"
 CONFIG = read_config(EXAMPLE / "config.yaml")[0]

@@ -14,7 +14,7 @@ import pytest
 
 from conftest import ROOT
 from tvcaero.cli import main
-from tvcaero.model import AeroModel
+from tvcaero.model.evaluator import AeroModel
 
 PATH = str(ROOT / "fits" / "coefficients.json")
 STATE = ["--alpha", "3", "--velocity", "180", "--altitude", "1500"]

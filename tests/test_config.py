@@ -11,10 +11,10 @@ from pathlib import Path
 import pytest
 
 from conftest import ROOT, changed, snakemake
-from tvcaero.config import load_settings
-from tvcaero.configfile import read_config
-from tvcaero.document import reference_block
 from tvcaero.errors import ConfigError
+from tvcaero.fit.document import reference_block
+from tvcaero.settings.config import load_settings
+from tvcaero.settings.configfile import read_config
 
 SHIPPED_TEXT = (ROOT / "config.yaml").read_text()
 SHIPPED = read_config(ROOT / "config.yaml")[0]

@@ -1,4 +1,4 @@
-"""Iteration-window statistics and the convergence check (`tvcaero.convergence`), by hand.
+"""Iteration-window statistics and the convergence check (`tvcaero.cases.convergence`), by hand.
 
 The drift of a quantity is |mean(second half of the window) − mean(first half)| divided by the
 case's scale: for forces the largest |window mean| among the case's forces; for moments the
@@ -15,7 +15,7 @@ import math
 import numpy as np
 import pytest
 
-from tvcaero.convergence import unconverged, window_statistics
+from tvcaero.cases.convergence import unconverged, window_statistics
 
 STEPS = np.arange(1.0, 301.0)  # iterations 1 … 300
 

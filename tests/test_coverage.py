@@ -14,11 +14,11 @@ fit_coefficient as the pipeline fits it (profile intervals, joint bootstrap, pre
 and checked against the truth:
 
 - a parameter's interval covers when its true value lies in interval_95 (an open end reaches);
-- the confidence band (tvcaero.uncertainty.band) covers at a case when the true curve lies in
-  it, the prediction band (tvcaero.uncertainty.prediction_band) when the new case does; both at
+- the confidence band (tvcaero.fit.uncertainty.band) covers at a case when the true curve lies in
+  it, the prediction band (tvcaero.fit.uncertainty.prediction_band) when the new case does; both at
   the informative cases (α ≠ 0 for C_L and C_M, where the curve is 0 whatever the fit);
 - the PIT of simulation i is that of its informative case i mod n under the prediction
-  distribution of the fit to the others (tvcaero.fitting.leave_one_out_pit): one case per data
+  distribution of the fit to the others (tvcaero.fit.fitting.leave_one_out_pit): one case per data
   set, so the 500 values are independent, and uniform on (0, 1) when the band is right.
 
 The full run, 500 data sets per key (fewer where the file says so), is
@@ -49,11 +49,11 @@ import numpy as np
 import pytest
 from scipy import stats
 
-from tvcaero import projection
-from tvcaero.example import TABLE2, TABLE2_MRE_PERCENT
-from tvcaero.fitting import evaluate, fit_coefficient, leave_one_out_pit
-from tvcaero.models import informative, resolve
-from tvcaero.uncertainty import Prediction, band, prediction_band
+from tvcaero.aero.models import informative, resolve
+from tvcaero.example.table2 import TABLE2, TABLE2_MRE_PERCENT
+from tvcaero.fit import projection
+from tvcaero.fit.fitting import evaluate, fit_coefficient, leave_one_out_pit
+from tvcaero.fit.uncertainty import Prediction, band, prediction_band
 
 ALPHA = np.repeat([0.0, 2.5, 5.0], 6)
 MACH = np.tile([0.2, 0.3, 0.4, 0.5, 0.6, 0.7], 3)

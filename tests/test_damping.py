@@ -19,10 +19,10 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from tvcaero import damping
-from tvcaero.config import DampingOptions, Geometry
-from tvcaero.damping import FinGeometry, FinSetDamping
-from tvcaero.document import dynamic_block
+from tvcaero.aero import damping
+from tvcaero.aero.damping import FinGeometry, FinSetDamping
+from tvcaero.fit.document import dynamic_block
+from tvcaero.settings.config import DampingOptions, Geometry
 
 FT = 0.3048  # m
 INCH = 0.0254  # m

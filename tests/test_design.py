@@ -31,7 +31,7 @@ from tvcaero.design.suggest import (
     suggest,
 )
 from tvcaero.errors import ConfigError
-from tvcaero.fitting import fit_coefficient, jacobian
+from tvcaero.fit.fitting import fit_coefficient, jacobian
 
 FLIGHT = ROOT / "tests" / "data" / "design" / "crosswind_envelope.csv"
 
@@ -285,10 +285,10 @@ def test_accepted_suggestions_join_the_matrix_with_the_dictionaries_suggest_wrot
     import yaml
 
     from tvcaero.cfd.case import Setup, case_files, manifest_text, plan
-    from tvcaero.config import load_settings
-    from tvcaero.configfile import read_config
     from tvcaero.design.command import accept_lines, openfoam_cases
     from tvcaero.design.suggest import Design, Suggestion
+    from tvcaero.settings.config import load_settings
+    from tvcaero.settings.configfile import read_config
 
     finner = ROOT / "examples" / "basic_finner"
     monkeypatch.chdir(finner)
@@ -320,7 +320,7 @@ def test_basic_finner_readme_states_what_the_refit_changed():
     import re
     import warnings
 
-    from tvcaero.model import AeroModel
+    from tvcaero.model.evaluator import AeroModel
 
     finner = ROOT / "examples" / "basic_finner"
     readme = (finner / "README.md").read_text()
@@ -441,7 +441,7 @@ def test_montecarlo_envelope_pools_the_first_rows_flights(tmp_path, monkeypatch)
     from tvcaero.control.closed_loop import plan
     from tvcaero.design.command import design_config, make_envelope
     from tvcaero.export.vehicle import read_vehicle
-    from tvcaero.model import AeroModel
+    from tvcaero.model.evaluator import AeroModel
 
     coefficients = ROOT / "fits" / "coefficients.json"
     vehicle = ROOT / "examples" / "data" / "vehicle.yaml"

@@ -139,7 +139,7 @@ def test_code_blocks_run(page, scratch, monkeypatch):
                 f"{where}:\n{result.stdout[-2000:]}{result.stderr[-4000:]}"
             )
         elif language == "yaml":
-            from tvcaero.config import validate_config
+            from tvcaero.settings.config import validate_config
 
             validate_config({**shipped, **yaml.safe_load(body)})
         elif language == "csv":

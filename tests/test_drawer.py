@@ -1,4 +1,4 @@
-"""tvcaero.drawer: the figures drawn by a process forked before matplotlib is imported.
+"""tvcaero.products.drawer: the figures drawn by a process forked before matplotlib is imported.
 
 The device's premises, each in a new interpreter: importing the figures leaves lmfit out (so
 the drawer's imports do not repeat the fit's), and the process that forks the drawer never
@@ -14,18 +14,18 @@ from pathlib import Path
 import pandas as pd
 
 from conftest import ROOT
-from tvcaero import figures
-from tvcaero.outputs import FIGURE_FORMATS
-from tvcaero.tables import CASE_COLUMNS
-from tvcaero.view import FittedView
+from tvcaero.fit.view import FittedView
+from tvcaero.products import figures
+from tvcaero.products.names import FIGURE_FORMATS
+from tvcaero.products.tables import CASE_COLUMNS
 
 _DRAW_FORKED = """
 import json, sys
 from pathlib import Path
 import pandas as pd
-from tvcaero.drawer import figure_drawer
-from tvcaero.tables import CASE_COLUMNS
-from tvcaero.view import FittedView
+from tvcaero.products.drawer import figure_drawer
+from tvcaero.products.tables import CASE_COLUMNS
+from tvcaero.fit.view import FittedView
 fits = Path(sys.argv[1])
 document = json.loads((fits / "coefficients.json").read_text())
 cases = pd.read_csv(fits / "cases.csv").rename(columns={v: k for k, v in CASE_COLUMNS.items()})
@@ -43,7 +43,10 @@ def _run(program: str, *args: str) -> str:
 
 
 def test_the_figures_module_does_not_import_lmfit():
-    program = "import sys, tvcaero.figures; print('lmfit' in sys.modules, 'scipy' in sys.modules)"
+    program = (
+        "import sys, tvcaero.products.figures; "
+        "print('lmfit' in sys.modules, 'scipy' in sys.modules)"
+    )
     assert _run(program).split() == ["False", "False"]
 
 

@@ -24,18 +24,18 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from conftest import ROOT, reduced
-from tvcaero import figures
-from tvcaero.caserecord import CaseRecord
-from tvcaero.config import load_settings
-from tvcaero.document import example_data_block
+from tvcaero.cases.caserecord import CaseRecord
+from tvcaero.cases.readers import read_case
+from tvcaero.cases.readers.fluent_reports import is_report_file, parse_report_file
+from tvcaero.cases.readers.fluent_tables import parse_blocks
 from tvcaero.errors import FluentParseError
-from tvcaero.example import example_cases
-from tvcaero.fitting import fit_coefficient
-from tvcaero.readers import read_case
-from tvcaero.readers.fluent_reports import is_report_file, parse_report_file
-from tvcaero.readers.fluent_tables import parse_blocks
-from tvcaero.steps import fit_step
-from tvcaero.view import FittedView
+from tvcaero.example.table2 import example_cases
+from tvcaero.fit.document import example_data_block
+from tvcaero.fit.fitting import fit_coefficient
+from tvcaero.fit.view import FittedView
+from tvcaero.pipeline.steps import fit_step
+from tvcaero.products import figures
+from tvcaero.settings.config import load_settings
 
 #: Paper Table 2, typed from the paper, and the unit of the last digit it prints of each.
 PAPER = {

@@ -1,9 +1,10 @@
-"""tvcaero.exitgc: the interpreter's shutdown skips the objects frozen at the end of a job.
+"""tvcaero.workarounds.exitgc: the interpreter's shutdown skips the objects frozen at the end of a
+job.
 
 The premise of the device, checked in a real interpreter: an object kept alive until exit in a
 reference cycle, whose ``__del__`` writes a line, is collected at shutdown (the line appears)
-unless :func:`~tvcaero.exitgc.leave_objects_to_exit` ran (it does not). If a Python version
-collects frozen objects at shutdown, the second run prints the line and the test fails (and
+unless :func:`~tvcaero.workarounds.exitgc.leave_objects_to_exit` ran (it does not). If a Python
+version collects frozen objects at shutdown, the second run prints the line and the test fails (and
 the device saves nothing there)."""
 
 from __future__ import annotations
@@ -13,7 +14,7 @@ import sys
 
 _PROGRAM = """
 import os, sys
-from tvcaero.exitgc import leave_objects_to_exit
+from tvcaero.workarounds.exitgc import leave_objects_to_exit
 class Marker:
     def __del__(self):
         os.write(1, b"collected at shutdown")

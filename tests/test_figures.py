@@ -13,12 +13,12 @@ from matplotlib.colors import to_rgb
 from mpl_toolkits.mplot3d import proj3d
 
 from conftest import ROOT
-from tvcaero import figures
-from tvcaero.fitting import evaluate
-from tvcaero.models import MODELS
-from tvcaero.outputs import FIGURES
-from tvcaero.tables import CASE_COLUMNS
-from tvcaero.view import FittedView
+from tvcaero.aero.models import MODELS
+from tvcaero.fit.fitting import evaluate
+from tvcaero.fit.view import FittedView
+from tvcaero.products import figures
+from tvcaero.products.names import FIGURES
+from tvcaero.products.tables import CASE_COLUMNS
 
 DATA_FIGURES = [n for n in FIGURES if n.startswith("fig")]
 
@@ -247,7 +247,8 @@ def _parameters(document, name: str) -> dict:
 def test_loo_figure_draws_each_candidates_signed_loo_error():
     """The comparison figure's points are (ŷ_(i) − y_i)/|y_i|·100 of each candidate, NaN at
     α = 0 for C_L (left out of its MRE): computed here from the rows' LOO predictions."""
-    from tvcaero.fitting import compare_models, fit_coefficient
+    from tvcaero.fit.comparison import compare_models
+    from tvcaero.fit.fitting import fit_coefficient
 
     _, cases = _published_inputs()
     alpha, mach, data = cases["alpha_deg"], cases["mach"], cases["CL"].to_numpy()

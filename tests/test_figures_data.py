@@ -16,8 +16,8 @@ import pandas as pd
 import pytest
 from test_lookup_values import model_of
 
-from tvcaero import figures
-from tvcaero.view import FittedView
+from tvcaero.fit.view import FittedView
+from tvcaero.products import figures
 
 
 def _drawn_figures(run: Path, directory: Path, monkeypatch) -> dict[tuple[str, str], plt.Figure]:

@@ -7,7 +7,8 @@ import stat
 
 import pytest
 
-from tvcaero import files, publish
+from tvcaero import files
+from tvcaero.pipeline import publish
 
 
 def test_write_atomic_writes_the_bytes_with_the_mode_of_a_new_file(tmp_path):

@@ -17,13 +17,14 @@ import pandas as pd
 import pytest
 from scipy import optimize
 
-from tvcaero import projection
-from tvcaero.config import QualityPolicy
+from tvcaero.aero.models import CANDIDATES, MODELS
 from tvcaero.errors import FitError
-from tvcaero.example import TABLE2, TABLE2_MRE_PERCENT
-from tvcaero.fitting import compare_models, evaluate, fit_coefficient, select
-from tvcaero.models import CANDIDATES, MODELS
-from tvcaero.quality import case_errors, check_mach_coverage, judge, mach_parameters
+from tvcaero.example.table2 import TABLE2, TABLE2_MRE_PERCENT
+from tvcaero.fit import projection
+from tvcaero.fit.comparison import compare_models, select
+from tvcaero.fit.fitting import evaluate, fit_coefficient
+from tvcaero.fit.quality import case_errors, check_mach_coverage, judge, mach_parameters
+from tvcaero.settings.config import QualityPolicy
 
 ALPHA = np.repeat([0.0, 2.5, 5.0], 6)
 MACH = np.tile([0.2, 0.3, 0.4, 0.5, 0.6, 0.7], 3)
@@ -257,7 +258,7 @@ def test_drag_ensemble_rows_are_the_joint_draws_refitted(example_frame):
     values times 1 + the relative residuals, leverage-adjusted and centred, of the cases at
     α ≠ 0 drawn by joint_draws(12, 18): the draws every coefficient shares, so row r of C_L,
     C_D and C_M resamples the same cases."""
-    from tvcaero.uncertainty import joint_draws
+    from tvcaero.fit.uncertainty import joint_draws
 
     frame = example_frame
     alpha, data = frame["alpha_deg"].to_numpy(), frame["CD"].to_numpy()
@@ -281,7 +282,7 @@ def test_prediction_sample_and_half_width_follow_the_file():
     prediction block, s_est the ensemble's spread there: a Student-t scatter on top of the
     ensemble) to 8 %; prediction_half_width is t_95·√(s_est² + (σ·f)²) computed here."""
     from conftest import ROOT
-    from tvcaero.model import AeroModel
+    from tvcaero.model.evaluator import AeroModel
 
     model = AeroModel.from_json(ROOT / "fits/coefficients.json")
     block = model.document["coefficients"]["CL"]

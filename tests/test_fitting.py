@@ -13,10 +13,10 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from tvcaero.aero.models import MODELS, drag_coefficient, lift_coefficient, moment_coefficient
 from tvcaero.errors import FitError
-from tvcaero.example import example_cases
-from tvcaero.fitting import fit_coefficient
-from tvcaero.models import MODELS, drag_coefficient, lift_coefficient, moment_coefficient
+from tvcaero.example.table2 import example_cases
+from tvcaero.fit.fitting import fit_coefficient
 
 #: Paper Table 2, typed from the paper.
 PAPER = {

@@ -1,5 +1,5 @@
-"""Tests of the Fluent force/moment table reader (`tvcaero.readers.fluent_tables`) and its writer
-(`tvcaero.readers.fluent_format`), against the genuine samples in tests/data/fluent-samples/.
+"""Tests of the Fluent force/moment table reader (`tvcaero.cases.readers.fluent_tables`) and its
+writer (`tvcaero.example.fluent_format`), against the genuine samples in tests/data/fluent-samples/.
 
 Every expected number below was typed in from the sample text itself, not taken from the
 parser. Broken inputs are made by editing genuine sample text in memory.
@@ -20,10 +20,10 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from tvcaero import units
+from tvcaero.cases.readers.fluent_tables import Block, parse_blocks, read_blocks
 from tvcaero.errors import FluentParseError
-from tvcaero.readers.fluent_format import force_title, format_table, moment_title
-from tvcaero.readers.fluent_tables import Block, parse_blocks, read_blocks
+from tvcaero.example.fluent_format import force_title, format_table, moment_title
+from tvcaero.settings import units
 
 DATA = Path(__file__).parent / "data" / "fluent-samples"
 
@@ -357,15 +357,15 @@ def test_moment_unit_label_converts_total_and_center(label, force, length):
 
 @pytest.mark.parametrize("label", ["n", "N", "n-m", "N-m", "N-M"])
 def test_si_labels_read_without_pint_equal_pints_conversion(label):
-    """The SI labels' factors (read without pint: tvcaero.units.SI_LABELS) are pint's."""
+    """The SI labels' factors (read without pint: tvcaero.settings.units.SI_LABELS) are pint's."""
     assert units.fluent_label_units(label) == units._pint_label_units(label) == (1.0, 1.0)
 
 
 def test_genuine_si_tables_are_read_without_importing_pint():
     """The genuine FX and MX tables (labels ``n``, ``n-m``) are read in a new interpreter
-    without importing pint: the premise of the products job's saving (tvcaero.units)."""
+    without importing pint: the premise of the products job's saving (tvcaero.settings.units)."""
     code = (
-        "import sys; from tvcaero.readers.fluent_tables import read_blocks; "
+        "import sys; from tvcaero.cases.readers.fluent_tables import read_blocks; "
         "[read_blocks(p) for p in sys.argv[1:]]; print('pint' in sys.modules)"
     )
     paths = [str(DATA / FX), str(DATA / MX)]

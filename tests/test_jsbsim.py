@@ -25,17 +25,17 @@ jsbsim = pytest.importorskip("jsbsim")
 from tvcaero import AeroModel  # noqa: E402
 from tvcaero.cli import main  # noqa: E402
 from tvcaero.export import jsbsim_thrust  # noqa: E402
-from tvcaero.export.english_units import (  # noqa: E402
+from tvcaero.export.formula_xml import FormulaError, formula_element, value_element  # noqa: E402
+from tvcaero.export.jsbsim import write_jsbsim  # noqa: E402
+from tvcaero.settings.english_units import (  # noqa: E402
     KG_M3_PER_SLUG_FT3,
     KG_PER_LB,
     M_PER_FT,
     M_PER_IN,
     N_PER_LBF,
 )
-from tvcaero.export.formula_xml import FormulaError, formula_element, value_element  # noqa: E402
-from tvcaero.export.jsbsim import write_jsbsim  # noqa: E402
 
-pytestmark = pytest.mark.filterwarnings("ignore::tvcaero.model.ExtrapolationWarning")
+pytestmark = pytest.mark.filterwarnings("ignore::tvcaero.model.evaluator.ExtrapolationWarning")
 
 COEFFICIENTS = ROOT / "fits" / "coefficients.json"
 VEHICLE = ROOT / "examples" / "data" / "vehicle.yaml"
@@ -343,7 +343,7 @@ def test_flight_leaves_the_pad_and_reaches_the_rocketpy_apogee(calm):
 
 def test_density_is_the_standard_atmosphere(calm):
     """JSBSim's density is that of the ICAO atmosphere AeroModel.loads uses (to 1e-4)."""
-    from tvcaero.atmosphere import standard_atmosphere
+    from tvcaero.aero.atmosphere import standard_atmosphere
 
     for frame in calm[::500]:
         height = frame["position/h-agl-ft"] * M_PER_FT

@@ -13,10 +13,10 @@ import yaml
 
 from conftest import ROOT
 from tvcaero import AeroModel
-from tvcaero.config import GridAxis, TableGrid, grid_axis, load_settings
 from tvcaero.errors import ConfigError
-from tvcaero.export.lookup import bilinear, write_tables
-from tvcaero.outputs import GRID_FILES, LONG_FILE
+from tvcaero.products.lookup import bilinear, write_tables
+from tvcaero.products.names import GRID_FILES, LONG_FILE
+from tvcaero.settings.config import GridAxis, TableGrid, grid_axis, load_settings
 
 TABLES = ROOT / "fits" / "tables"
 COEFFICIENTS = ROOT / "fits" / "coefficients.json"

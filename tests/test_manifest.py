@@ -16,9 +16,9 @@ import pytest
 import yaml
 
 from conftest import ROOT, copy_workflow, reduced, snakemake
-from tvcaero.config import load_settings
+from tvcaero.cases.manifest import case_id, read_manifest
 from tvcaero.errors import ManifestError, TvcaeroError
-from tvcaero.manifest import case_id, read_manifest
+from tvcaero.settings.config import load_settings
 
 EXPORT = ROOT / "cfd_exports" / "alpha0_mach0.2.frp"
 REPORT_CASE = ROOT / "cfd_exports" / "report_files" / "alpha0_mach0.4"

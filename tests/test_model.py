@@ -21,7 +21,7 @@ from hypothesis import strategies as st
 
 from conftest import ROOT
 from tvcaero.errors import CoefficientsFileError
-from tvcaero.model import AeroModel, EvaluationError, ExtrapolationWarning
+from tvcaero.model.evaluator import AeroModel, EvaluationError, ExtrapolationWarning
 
 PATH = ROOT / "fits" / "coefficients.json"
 DOCUMENT = json.loads(PATH.read_text())
@@ -272,7 +272,7 @@ states = st.tuples(
 )
 
 
-@pytest.mark.filterwarnings("ignore::tvcaero.model.ExtrapolationWarning")
+@pytest.mark.filterwarnings("ignore::tvcaero.model.evaluator.ExtrapolationWarning")
 @settings(max_examples=40, deadline=None)
 @given(st.lists(states, min_size=1, max_size=8))
 def test_vectorised_coefficients_equal_scalar(rows):
@@ -280,7 +280,7 @@ def test_vectorised_coefficients_equal_scalar(rows):
     _assert_vector_equals_scalar(shared_model().coefficients, rows, KEYS, 1e-15)
 
 
-@pytest.mark.filterwarnings("ignore::tvcaero.model.ExtrapolationWarning")
+@pytest.mark.filterwarnings("ignore::tvcaero.model.evaluator.ExtrapolationWarning")
 @settings(max_examples=40, deadline=None)
 @given(
     st.lists(

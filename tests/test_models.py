@@ -17,14 +17,15 @@ import numpy as np
 import pytest
 
 from conftest import ROOT
-from tvcaero import expression
-from tvcaero.config import load_settings
-from tvcaero.configfile import read_config
+from tvcaero.aero import expression
+from tvcaero.aero.models import CANDIDATES, denominator_zero, symmetry
 from tvcaero.errors import CoefficientsFileError, ConfigError, FitError
-from tvcaero.fitting import compare_models, fit_coefficient, information_criteria
-from tvcaero.model import AeroModel
-from tvcaero.models import CANDIDATES, denominator_zero, symmetry
-from tvcaero.tables import comparison_csv, comparison_markdown
+from tvcaero.fit.comparison import compare_models
+from tvcaero.fit.fitting import fit_coefficient, information_criteria
+from tvcaero.model.evaluator import AeroModel
+from tvcaero.products.tables import comparison_csv, comparison_markdown
+from tvcaero.settings.config import load_settings
+from tvcaero.settings.configfile import read_config
 
 ALPHA = np.repeat([0.0, 1.0, 2.5, 4.0, 5.0], 6)
 MACH = np.tile([0.2, 0.3, 0.4, 0.5, 0.6, 0.7], 5)
@@ -44,7 +45,7 @@ TRUE = {
 
 
 def _hand(name: str, key: str, p: dict, a, m):
-    """Each candidate written out again, independently of tvcaero.models."""
+    """Each candidate written out again, independently of tvcaero.aero.models."""
     a, m = np.asarray(a, float), np.asarray(m, float)
     root = np.sqrt(1 - m**2)
     kt = root + p["B"] * np.abs(a) * m**2 / (1 + root)
@@ -286,8 +287,8 @@ def test_custom_expression_round_trips_config_fit_json_evaluator(finished_run, t
     """The paper's Eq 3 written as a user expression with other names: the fit (asteval via
     lmfit's ExpressionModel) finds the paper fit's A, B; coefficients.json names it custom
     with its formula; AeroModel evaluates it as the hand formula, floats and arrays."""
-    from tvcaero.caserecord import read_records
-    from tvcaero.steps import fit_step
+    from tvcaero.cases.caserecord import read_records
+    from tvcaero.pipeline.steps import fit_step
 
     text = "k*alpha/(c + sqrt(1 - mach**2))"
     settings, _ = _config(tmp_path, f'    CL: "{text}"\n    CD: quadratic\n')

@@ -100,7 +100,7 @@ def test_config_dispersions_in_si():
     assert d.actuator_lag.b == 0.1
     assert c.roughness == pytest.approx(0.1) and c.flights == 7
     # the others keep their defaults
-    from tvcaero.control.montecarlo import DISPERSIONS
+    from tvcaero.control.dispersions import DISPERSIONS
 
     assert d.misalignment_yaw == DISPERSIONS.misalignment_yaw
 
@@ -132,7 +132,7 @@ def test_config_errors_name_the_key(entry, words):
 def test_failed_rules_from_the_run_log(tmp_path):
     """The rules of the failed jobs in Snakemake's run log: what onerror reads to keep the
     default run's outputs when only TVC jobs failed."""
-    from tvcaero.failures import failed_rules
+    from tvcaero.pipeline.failures import failed_rules
 
     log = tmp_path / "run.log"
     log.write_text(

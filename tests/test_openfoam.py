@@ -13,7 +13,12 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from conftest import reduced
-from tvcaero.config import (
+from tvcaero.cases.manifest import read_manifest
+from tvcaero.cases.readers import openfoam, read_case, reader_of
+from tvcaero.cases.readers.openfoam_case import join
+from tvcaero.cases.readers.openfoam_layouts import LAYOUTS, parse_foam_file
+from tvcaero.errors import OpenFOAMParseError, ReductionError, TvcaeroError
+from tvcaero.settings.config import (
     ConvergencePolicy,
     Frame,
     OpenFOAMReference,
@@ -21,11 +26,6 @@ from tvcaero.config import (
     ReductionSettings,
     Reference,
 )
-from tvcaero.errors import OpenFOAMParseError, ReductionError, TvcaeroError
-from tvcaero.manifest import read_manifest
-from tvcaero.readers import openfoam, read_case, reader_of
-from tvcaero.readers.openfoam_case import join
-from tvcaero.readers.openfoam_layouts import LAYOUTS, parse_foam_file
 
 SAMPLES = Path(__file__).parent / "data" / "cfd-samples"
 
@@ -442,9 +442,9 @@ def test_openfoam_form_of_the_example_equals_the_force_tables(tmp_path):
     import yaml
 
     from conftest import ROOT
-    from tvcaero.config import load_settings
-    from tvcaero.example import example_cases, half_model_tables
-    from tvcaero.example_openfoam import write_openfoam_example
+    from tvcaero.example.openfoam import write_openfoam_example
+    from tvcaero.example.table2 import example_cases, half_model_tables
+    from tvcaero.settings.config import load_settings
 
     shipped = yaml.safe_load((ROOT / "config.yaml").read_text())
     folder = tmp_path / "openfoam"

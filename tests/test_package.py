@@ -42,7 +42,7 @@ def _modules_after(code: str) -> set[str]:
     [
         ("import tvcaero; tvcaero.AeroModel", ""),
         (f"from tvcaero import AeroModel; AeroModel.from_json({_COEFFICIENTS!r})", ""),
-        ("import tvcaero.export.jsbsim, tvcaero.export.lookup, tvcaero.cli", ""),
+        ("import tvcaero.export.jsbsim, tvcaero.products.lookup, tvcaero.cli", ""),
         # RocketPy itself imports matplotlib: only what tvcaero's adapter adds counts
         ("import tvcaero.export.rocketpy", "import rocketpy"),
     ],
@@ -57,7 +57,7 @@ def test_the_evaluator_and_exporters_import_no_pipeline_dependency(code, baselin
 
 def test_the_import_check_sees_a_heavy_import():
     """The check above can fail: importing the figures module loads matplotlib."""
-    assert "matplotlib" in _modules_after("import tvcaero.figures")
+    assert "matplotlib" in _modules_after("import tvcaero.products.figures")
 
 
 def test_every_data_file_is_declared_as_package_data():
@@ -99,7 +99,7 @@ def test_changelog_states_the_current_version_and_its_schema_versions():
     """CHANGELOG.md (Keep a Changelog) has a section for the version pyproject.toml states,
     and that section says which coefficients schema versions this tvcaero writes and reads
     (the version policy ties the two: a schema change without a new section fails here)."""
-    from tvcaero.document import READABLE_SCHEMA_VERSIONS, SCHEMA_VERSION
+    from tvcaero.fit.document import READABLE_SCHEMA_VERSIONS, SCHEMA_VERSION
 
     pyproject = tomllib.loads((ROOT / "pyproject.toml").read_text())
     changelog = (ROOT / "CHANGELOG.md").read_text()

@@ -6,9 +6,9 @@ import json
 from dataclasses import dataclass
 
 from conftest import ROOT
-from tvcaero.config import load_settings
-from tvcaero.configfile import read_config
-from tvcaero.params import from_plain, to_plain
+from tvcaero.settings.config import load_settings
+from tvcaero.settings.configfile import read_config
+from tvcaero.settings.params import from_plain, to_plain
 
 
 @dataclass(frozen=True)

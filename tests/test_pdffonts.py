@@ -1,4 +1,5 @@
-"""tvcaero.pdffonts: the PDFs' embedded fonts lose their layout tables and nothing else changes.
+"""tvcaero.workarounds.pdffonts: the PDFs' embedded fonts lose their layout tables and nothing else
+changes.
 
 Each test saves the same figure (text, mathtext, the project's style) with and without the
 device and reads the PDFs back: the font programs (FontFile2 streams), the glyph map of each
@@ -22,8 +23,8 @@ import pytest
 from fontTools import subset
 from fontTools.ttLib import TTFont
 
-from tvcaero import figures
-from tvcaero.pdffonts import LAYOUT_TABLES, layout_tables_dropped
+from tvcaero.products import figures
+from tvcaero.workarounds.pdffonts import LAYOUT_TABLES, layout_tables_dropped
 
 _OBJECT = re.compile(rb"(\d+) 0 obj\n(.*?)endobj", re.DOTALL)
 

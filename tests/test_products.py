@@ -10,13 +10,14 @@ from pathlib import Path
 import pandas as pd
 
 from conftest import ROOT
-from tvcaero import document, model
-from tvcaero.config import load_settings
-from tvcaero.configfile import read_config
+from tvcaero.cases.manifest import case_entries, read_manifest
 from tvcaero.files import package_data
-from tvcaero.manifest import case_entries, read_manifest
-from tvcaero.outputs import FIT_FILES, TABLE_FILES
-from tvcaero.steps import products_step
+from tvcaero.fit import document
+from tvcaero.model import evaluator as model
+from tvcaero.pipeline.steps import products_step
+from tvcaero.products.names import FIT_FILES, TABLE_FILES
+from tvcaero.settings.config import load_settings
+from tvcaero.settings.configfile import read_config
 
 
 def test_products_validate_once_read_nothing_back_and_equal_the_run(

@@ -19,8 +19,9 @@ from pathlib import Path
 import pytest
 
 from conftest import copy_workflow, snakemake
-from tvcaero import exchange, publish
-from tvcaero.failures import job_error
+from tvcaero import exchange
+from tvcaero.pipeline import publish
+from tvcaero.pipeline.failures import job_error
 
 
 def _digests(folder: Path) -> dict[str, str]:
@@ -84,7 +85,7 @@ def _publish_command(tmp_path: Path, products: dict[str, Path], log: Path | None
     names = sorted(products)
     log = tmp_path / "publish.log" if log is None else log
     return [
-        sys.executable, "-m", "tvcaero.publish", str(log), "fits",
+        sys.executable, "-m", "tvcaero.pipeline.publish", str(log), "fits",
         str(tmp_path / "publish.json"), *(str(products[n]) for n in names), *names,
     ]  # fmt: skip
 

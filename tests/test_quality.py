@@ -20,14 +20,14 @@ import pytest
 from scipy.optimize import curve_fit
 
 from conftest import ROOT, committed_bytes, snakemake
-from tvcaero.caserecord import CaseRecord
-from tvcaero.config import load_settings
-from tvcaero.configfile import read_config
+from tvcaero.aero.models import MODELS
+from tvcaero.cases.caserecord import CaseRecord
+from tvcaero.cases.manifest import read_manifest
 from tvcaero.errors import ConfigError, FitError, ManifestError
-from tvcaero.manifest import read_manifest
-from tvcaero.models import MODELS
-from tvcaero.quality import case_errors, check_mach_coverage
-from tvcaero.steps import fit_step
+from tvcaero.fit.quality import case_errors, check_mach_coverage
+from tvcaero.pipeline.steps import fit_step
+from tvcaero.settings.config import load_settings
+from tvcaero.settings.configfile import read_config
 
 OUTLIER = "alpha2.5_mach0.4.frp"
 _NUMBER = re.compile(r"[-+]?(?:\d+\.\d*|\.\d+|\d+)(?:[eE][-+]?\d+)?")

@@ -1,4 +1,4 @@
-"""The case-reader interface (`tvcaero.readers`): each file's reader is chosen by its content,
+"""The case-reader interface (`tvcaero.cases.readers`): each file's reader is chosen by its content,
 a file no reader recognises is refused naming the readers tried, and every reader's files end
 in one record (`CaseLoads`) that the typed settings, rebuilt from their plain params, reduce."""
 
@@ -12,13 +12,13 @@ import pytest
 import yaml
 
 from conftest import ROOT
-from tvcaero.config import ReductionSettings, load_settings
+from tvcaero.cases.readers import READERS, fluent_reports, fluent_tables, read_case, reader_of
+from tvcaero.cases.readers.fluent_reports import read_report_file
+from tvcaero.cases.readers.fluent_tables import read_blocks
+from tvcaero.cases.readers.text import decode
 from tvcaero.errors import ReductionError
-from tvcaero.params import from_plain, to_plain
-from tvcaero.readers import READERS, fluent_reports, fluent_tables, read_case, reader_of
-from tvcaero.readers.fluent_reports import read_report_file
-from tvcaero.readers.fluent_tables import read_blocks
-from tvcaero.readers.text import decode
+from tvcaero.settings.config import ReductionSettings, load_settings
+from tvcaero.settings.params import from_plain, to_plain
 
 DATA = Path(__file__).parent / "data" / "fluent-samples"
 COPY = DATA / "frp-fluent15-wgryglas-CoPy.txt"  # a centre-of-pressure table: no force table

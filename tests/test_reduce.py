@@ -2,7 +2,7 @@
 
 Every expected value is computed by hand here (the arithmetic is in the comments), never copied
 from what the code prints. Inputs are written with
-:func:`tvcaero.readers.fluent_format.format_table`, whose layout the parser tests pin to the
+:func:`tvcaero.example.fluent_format.format_table`, whose layout the parser tests pin to the
 genuine Fluent samples byte for byte.
 """
 
@@ -19,15 +19,15 @@ from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from conftest import committed_bytes, committed_files, recorded_versions_installed
-from tvcaero.config import Frame, Reference, load_settings
+from tvcaero.cases.manifest import read_manifest
+from tvcaero.cases.readers.fluent_tables import parse_blocks, read_blocks
+from tvcaero.cases.readers.record import CaseLoads, Load
+from tvcaero.cases.reduce import FlightState, in_plane_force, reduce_case, wind_axes
 from tvcaero.errors import ReductionError
-from tvcaero.example import example_cases, write_example
-from tvcaero.manifest import read_manifest
-from tvcaero.params import from_plain
-from tvcaero.readers.fluent_format import force_title, format_table, moment_title
-from tvcaero.readers.fluent_tables import parse_blocks, read_blocks
-from tvcaero.readers.record import CaseLoads, Load
-from tvcaero.reduce import FlightState, in_plane_force, reduce_case, wind_axes
+from tvcaero.example.fluent_format import force_title, format_table, moment_title
+from tvcaero.example.table2 import example_cases, write_example
+from tvcaero.settings.config import Frame, Reference, load_settings
+from tvcaero.settings.params import from_plain
 
 ROOT = Path(__file__).resolve().parent.parent
 SAMPLES = ROOT / "tests" / "data" / "fluent-samples"

@@ -1,7 +1,7 @@
-"""Cases reduced from report files and transcripts (`tvcaero.steps.reduce_case_record`), and the
-config of report definitions (`tvcaero.config`).
+"""Cases reduced from report files and transcripts (`tvcaero.pipeline.steps.reduce_case_record`),
+and the config of report definitions (`tvcaero.settings.config`).
 
-Inputs are written to tmp_path with `tvcaero.readers.fluent_format.format_report_file`, edited from
+Inputs are written to tmp_path with `tvcaero.example.fluent_format.format_report_file`, edited from
 the genuine 2022 R2 transcript, or taken from the bundled example's two forms. Expected values
 are computed by hand from the numbers written (and from FORMATS.md's reference values).
 """
@@ -21,7 +21,9 @@ import pytest
 import yaml
 
 from conftest import ROOT, reduced
-from tvcaero.config import (
+from tvcaero.errors import ConfigError, ConvergenceError, ReductionError
+from tvcaero.example.fluent_format import format_report_file
+from tvcaero.settings.config import (
     ConvergencePolicy,
     FluentReference,
     Frame,
@@ -30,9 +32,7 @@ from tvcaero.config import (
     ReportDefinition,
     load_settings,
 )
-from tvcaero.errors import ConfigError, ConvergenceError, ReductionError
-from tvcaero.params import from_plain
-from tvcaero.readers.fluent_format import format_report_file
+from tvcaero.settings.params import from_plain
 
 DATA = Path(__file__).parent / "data" / "fluent-samples"
 TRN_2022 = DATA / "transcript-excerpt-fluent2022R2-adipatel28-airfoil-forces.txt"

@@ -1,6 +1,6 @@
-"""Tests of the Fluent report-file reader (`tvcaero.readers.fluent_reports`) against the genuine
-samples in tests/data/fluent-samples/, edits of their text, and round trips through
-`tvcaero.readers.fluent_format.format_report_file`.
+"""Tests of the Fluent report-file reader (`tvcaero.cases.readers.fluent_reports`) against the
+genuine samples in tests/data/fluent-samples/, edits of their text, and round trips through
+`tvcaero.example.fluent_format.format_report_file`.
 
 Every expected number below was typed in from the sample text (or FORMATS.md), never taken from
 the parser's output. Broken or restarted inputs are made by editing genuine text in memory.
@@ -17,9 +17,9 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from tvcaero.cases.readers.fluent_reports import is_report_file, parse_report_file, read_report_file
 from tvcaero.errors import FluentParseError
-from tvcaero.readers.fluent_format import format_report_file
-from tvcaero.readers.fluent_reports import is_report_file, parse_report_file, read_report_file
+from tvcaero.example.fluent_format import format_report_file
 
 DATA = Path(__file__).parent / "data" / "fluent-samples"
 
@@ -439,7 +439,7 @@ def test_title_only_or_empty_is_too_short(text):
 @pytest.mark.parametrize("token", ["1_0", "١٢"])
 def test_tokens_fluent_never_writes_are_not_numbers(token):
     """Python's float() also reads '1_0' (10) and Arabic-Indic digits; Fluent writes neither,
-    so such a token is a broken file, as tvcaero.readers.fluent_tables already treat it."""
+    so such a token is a broken file, as tvcaero.cases.readers.fluent_tables already treat it."""
     text = _airfoil_with("\n5 0.1072307\n", f"\n5 {token}\n")
     with pytest.raises(FluentParseError, match="not a number") as caught:
         parse_report_file(text)

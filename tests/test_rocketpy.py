@@ -23,10 +23,10 @@ rocketpy = pytest.importorskip("rocketpy")
 from rocketpy.mathutils.vector_matrix import Vector  # noqa: E402
 
 from tvcaero import AeroModel, TvcaeroError  # noqa: E402
-from tvcaero.atmosphere import standard_atmosphere  # noqa: E402
+from tvcaero.aero.atmosphere import standard_atmosphere  # noqa: E402
 from tvcaero.export import rocketpy as adapter  # noqa: E402
 
-pytestmark = pytest.mark.filterwarnings("ignore::tvcaero.model.ExtrapolationWarning")
+pytestmark = pytest.mark.filterwarnings("ignore::tvcaero.model.evaluator.ExtrapolationWarning")
 
 COEFFICIENTS = ROOT / "fits" / "coefficients.json"
 TOLERANCE = 1e-6  # relative, on the force and moment vectors
@@ -465,7 +465,7 @@ def test_surface_refuses_mach_above_max_mach():
     """The surface evaluates the model at RocketPy's Mach: at 0.95 (below 1, which it took
     before) with the file's max_mach 0.9 it raises the model's EvaluationError naming the
     limit, in the force routine and in the inspection coefficients alike."""
-    from tvcaero.model import EvaluationError
+    from tvcaero.model.evaluator import EvaluationError
 
     surface = adapter.rocketpy_surface(COEFFICIENTS)
     assert surface.model.max_mach == 0.9

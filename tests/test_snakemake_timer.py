@@ -1,6 +1,6 @@
-"""tvcaero.snakemake_timer: its premise, checked on a real one-job Snakemake run. Snakemake
-leaves its scheduler's timer pending when ``onsuccess`` runs; release_exit_timer cancels that
-one, leaves any other timer alone, and afterwards no non-daemon timer thread holds the exit."""
+"""tvcaero.workarounds.snakemake_timer: its premise, checked on a real one-job Snakemake run.
+Snakemake leaves its scheduler's timer pending when ``onsuccess`` runs; release_exit_timer cancels
+that one, leaves any other timer alone, and afterwards no non-daemon timer thread holds the exit."""
 
 import json
 import subprocess
@@ -10,7 +10,7 @@ SNAKEFILE = """
 import json
 import threading
 
-from tvcaero.snakemake_timer import release_exit_timer, scheduler_timers
+from tvcaero.workarounds.snakemake_timer import release_exit_timer, scheduler_timers
 
 
 rule done:

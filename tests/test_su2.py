@@ -1,4 +1,4 @@
-"""The SU2 reader (`tvcaero.readers.su2`, `su2_config`, `su2_format`), the cfg found beside a
+"""The SU2 reader (`tvcaero.cases.readers.su2`, `su2_config`, `su2_format`), the cfg found beside a
 history by the manifest, the stated state checked against the manifest, and the SU2 form of the
 bundled example.
 
@@ -21,14 +21,14 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from conftest import ROOT, reduced
-from tvcaero.config import load_settings
+from tvcaero.cases.manifest import read_manifest
+from tvcaero.cases.readers import reader_of, su2
+from tvcaero.cases.readers.su2_config import parse_config
 from tvcaero.errors import ManifestError, ReductionError, SU2ParseError
-from tvcaero.example import example_cases
-from tvcaero.example_su2 import write_su2_example
-from tvcaero.manifest import read_manifest
-from tvcaero.readers import reader_of, su2
-from tvcaero.readers.su2_config import parse_config
-from tvcaero.readers.su2_format import format_history
+from tvcaero.example.su2 import write_su2_example
+from tvcaero.example.su2_format import format_history
+from tvcaero.example.table2 import example_cases
+from tvcaero.settings.config import load_settings
 
 DATA = Path(__file__).parent / "data" / "cfd-samples"
 V8 = DATA / "su2-v8.3.0-nwyawka-history-TRIMMED.csv"

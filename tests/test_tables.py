@@ -1,6 +1,6 @@
 """The regression table (the layout of the paper's Table 2) as CSV, Markdown and LaTeX.
 
-The document is built with :func:`tvcaero.document.coefficients_document` from fit results whose
+The document is built with :func:`tvcaero.fit.document.coefficients_document` from fit results whose
 parameter values are chosen here, so every expected cell is the chosen value rounded by hand as
 the paper's Table 2 prints them: 5 decimals, 5 significant digits from 1 up (MRE rows to 3
 decimals).
@@ -13,13 +13,14 @@ import pytest
 import yaml
 
 from conftest import ROOT
-from tvcaero import projection, tables
-from tvcaero.config import Reference, load_settings
-from tvcaero.document import coefficients_document, validate_coefficients
-from tvcaero.fitting import FitResult
-from tvcaero.models import MODELS
-from tvcaero.uncertainty import Ensemble
-from tvcaero.view import FittedCoefficient, FittedView
+from tvcaero.aero.models import MODELS
+from tvcaero.fit import projection
+from tvcaero.fit.document import coefficients_document, validate_coefficients
+from tvcaero.fit.fitting import FitResult
+from tvcaero.fit.uncertainty import Ensemble
+from tvcaero.fit.view import FittedCoefficient, FittedView
+from tvcaero.products import tables
+from tvcaero.settings.config import Reference, load_settings
 
 VALUES = {
     "CL": {"A": 0.335921234, "B": 2.750949},  # → 0.33592, 2.7509

@@ -20,18 +20,19 @@ from scipy.optimize import curve_fit
 
 from conftest import ROOT, committed_bytes
 from tvcaero import AeroModel
-from tvcaero.atmosphere import standard_atmosphere
+from tvcaero.aero.atmosphere import standard_atmosphere
 from tvcaero.errors import ConfigError
 from tvcaero.export.vehicle import read_vehicle
-from tvcaero.model import ExtrapolationWarning
+from tvcaero.model.evaluator import ExtrapolationWarning
 
 jsbsim = pytest.importorskip("jsbsim")
 control = pytest.importorskip("control")
 
-from tvcaero.control import design, flight  # noqa: E402
+from tvcaero.control import design, dispersions, flight  # noqa: E402
 from tvcaero.control.closed_loop import FLIGHTS, plan, three_flights  # noqa: E402
 from tvcaero.control.linear import Condition, pitch_model, short_period  # noqa: E402
-from tvcaero.export.english_units import (  # noqa: E402
+from tvcaero.export.jsbsim import GIMBAL_COMMANDS, GIMBAL_POSITIONS, write_jsbsim  # noqa: E402
+from tvcaero.settings.english_units import (  # noqa: E402
     KG_M2_PER_SLUG_FT2,
     KG_PER_SLUG,
     M_PER_FT,
@@ -39,9 +40,8 @@ from tvcaero.export.english_units import (  # noqa: E402
     N_PER_LBF,
     PA_PER_PSF,
 )
-from tvcaero.export.jsbsim import GIMBAL_COMMANDS, GIMBAL_POSITIONS, write_jsbsim  # noqa: E402
 
-pytestmark = pytest.mark.filterwarnings("ignore::tvcaero.model.ExtrapolationWarning")
+pytestmark = pytest.mark.filterwarnings("ignore::tvcaero.model.evaluator.ExtrapolationWarning")
 
 COEFFICIENTS = ROOT / "fits" / "coefficients.json"
 VEHICLE = ROOT / "examples" / "data" / "vehicle.yaml"
@@ -630,7 +630,7 @@ def test_reference_heading_is_continuous():
 def test_publish_of_fits_carries_the_tvc_folder_over(tmp_path):
     """A publish of fits/ (the default run) keeps fits/tvc/ as the tvc target published it;
     a set that holds tvc/ files replaces it."""
-    from tvcaero.publish import publish
+    from tvcaero.pipeline.publish import publish
 
     target, source = tmp_path / "fits", tmp_path / "source.txt"
     source.write_text("new", encoding="utf-8")
@@ -699,7 +699,7 @@ def test_flights_do_not_silence_the_extrapolation_warning(tmp_path, model, spec)
         warnings.simplefilter("default")
         before = list(warnings.filters)
         p = plan(AeroModel.from_json(COEFFICIENTS), spec, tmp_path, str(COEFFICIENTS))
-        row, _ = montecarlo.draw(model, 1, 0, montecarlo.DISPERSIONS)
+        row, _ = montecarlo.draw(model, 1, 0, dispersions.DISPERSIONS)
         montecarlo.fly_row(p, row, str(COEFFICIENTS), 0.04572)
         after = list(warnings.filters)
     assert after == before  # no filter added (the module's pytestmark ignores it elsewhere)
@@ -842,7 +842,7 @@ def test_export_of_a_sampled_model_flies_its_draw(tmp_path, model, spec):
     from tvcaero.control import montecarlo
     from tvcaero.export.jsbsim import write_root
 
-    row, drawn = montecarlo.draw(model, 7, 2, montecarlo.DISPERSIONS)
+    row, drawn = montecarlo.draw(model, 7, 2, dispersions.DISPERSIONS)
     rebuilt = montecarlo._model_of(dict(model.document), row, "x")
     assert drawn.parameters["CM"]["A"] != model.parameters["CM"]["A"]
     for m, folder in ((drawn, "drawn"), (rebuilt, "rebuilt")):
@@ -864,9 +864,9 @@ def test_committed_montecarlo_rows_are_config_draws_and_refly(tmp_path, model, s
     draws come from the committed coefficients file, the one the rows were drawn from (the
     README's `snakemake` refits it, and other library versions end the bootstrap ensemble
     elsewhere along C_M's flat valley)."""
-    from tvcaero.config import validate_config
-    from tvcaero.configfile import read_config
     from tvcaero.control import montecarlo
+    from tvcaero.settings.config import validate_config
+    from tvcaero.settings.configfile import read_config
 
     merged, locator = read_config(ROOT / "config.yaml")
     validate_config(merged, locator.at)

@@ -23,22 +23,22 @@ import yaml
 from scipy import optimize, stats
 
 from conftest import ROOT
-from tvcaero import figures
-from tvcaero.config import Reference, load_settings
-from tvcaero.document import coefficients_document
+from tvcaero.aero.models import MODELS
 from tvcaero.errors import CoefficientsFileError
-from tvcaero.fitting import fit_coefficient, parameter_bounds
-from tvcaero.model import AeroModel
-from tvcaero.models import MODELS
-from tvcaero.projection import B_MAX
-from tvcaero.uncertainty import (
+from tvcaero.fit.document import coefficients_document
+from tvcaero.fit.fitting import fit_coefficient, parameter_bounds
+from tvcaero.fit.projection import B_MAX
+from tvcaero.fit.uncertainty import (
     BOOTSTRAP_SEED,
     ENSEMBLE_SIZE,
     Prediction,
     evaluate_many,
     refit_many,
 )
-from tvcaero.view import FittedCoefficient
+from tvcaero.fit.view import FittedCoefficient
+from tvcaero.model.evaluator import AeroModel
+from tvcaero.products import figures
+from tvcaero.settings.config import Reference, load_settings
 
 ALPHA = np.repeat([0.0, 2.5, 5.0], 6)
 MACH = np.tile([0.2, 0.3, 0.4, 0.5, 0.6, 0.7], 3)

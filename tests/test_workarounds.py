@@ -21,7 +21,7 @@ import pytest
 import yaml
 
 from conftest import ROOT, copy_workflow, snakemake
-from tvcaero.configfile import read_config
+from tvcaero.settings.configfile import read_config
 
 # --- run: jobs in Snakemake's own process (the premise of issue 20's rules in threads) ---
 
@@ -63,7 +63,7 @@ def test_a_run_job_runs_in_snakemakes_process_only_with_force_use_threads(tmp_pa
         assert parses == [process.pid, job]
 
 
-# --- the unit cache: a warm no-op run imports no pint (tvcaero.units.UnitCache) ---
+# --- the unit cache: a warm no-op run imports no pint (tvcaero.settings.units.UnitCache) ---
 
 
 def _imports_pint(result: subprocess.CompletedProcess) -> bool:
@@ -120,15 +120,15 @@ def test_importing_the_package_and_the_publish_step_loads_neither_numpy_nor_meta
     they are used. Using them does load them (so the check sees the import)."""
     heavy = {"numpy", "importlib.metadata"}
     assert not _modules_after("import tvcaero") & heavy
-    assert not _modules_after("import tvcaero.publish") & heavy
+    assert not _modules_after("import tvcaero.pipeline.publish") & heavy
     assert "numpy" in _modules_after("from tvcaero import AeroModel")
     assert "importlib.metadata" in _modules_after("import tvcaero; tvcaero.__version__")
 
 
-# --- the failure printer: it reads Snakemake's run log (tvcaero.failures) ---
+# --- the failure printer: it reads Snakemake's run log (tvcaero.pipeline.failures) ---
 
 _FAILING_SNAKEFILE = """
-from tvcaero.failures import failed_rules, print_failure
+from tvcaero.pipeline.failures import failed_rules, print_failure
 
 
 rule broken:
@@ -208,7 +208,8 @@ def test_onstart_sees_the_jobs_to_run_and_whether_the_user_forced_them(tmp_path)
     assert forced() == [False]
 
 
-# --- the strict config loader's copy of Snakemake's merge (tvcaero.configfile.read_config) ---
+# --- the strict config loader's copy of Snakemake's merge (tvcaero.settings.configfile.read_config)
+# ---
 
 _CONFIG_SNAKEFILE = """
 import json

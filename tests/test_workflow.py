@@ -26,7 +26,7 @@ from conftest import (
     recorded_versions_installed,
     snakemake,
 )
-from tvcaero.publish import OPTIONAL_FOLDERS
+from tvcaero.pipeline.publish import OPTIONAL_FOLDERS
 
 #: The committed products of the default run: fits/ without the folders of the targets outside
 #: it (snakemake tvc, montecarlo), which the default run carries over untouched.
@@ -159,8 +159,8 @@ def _assert_ensembles_predict_alike(committed: dict, produced: dict, cases) -> N
     1e-5 relative. Not the rows' parameters: C_M's A, B and D are correlated 0.999, so a
     bootstrap refit stops somewhere along a nearly flat valley, and other library versions
     move it along the valley (parameters by up to 1 %) without changing what it predicts."""
-    from tvcaero.fitting import evaluate
-    from tvcaero.models import spec_of
+    from tvcaero.aero.models import spec_of
+    from tvcaero.fit.fitting import evaluate
 
     alpha, mach = cases["alpha_deg"].to_numpy(), cases["mach"].to_numpy()
     for name, block in committed["coefficients"].items():
@@ -450,7 +450,7 @@ def test_report_file_run_keeps_histories_apart_from_the_records(report_files_run
     """build/cases.json holds each quantity's window statistics without its history;
     build/histories.json holds the 200-sample window of every quantity of the 18 cases, whose
     mean, first and last are those of the record (computed again here from the samples)."""
-    from tvcaero.caserecord import read_records
+    from tvcaero.cases.caserecord import read_records
 
     records = read_records(report_files_run / "build/cases.json")
     histories = json.loads((report_files_run / "build/histories.json").read_text())

@@ -5,14 +5,14 @@ import sys
 
 try:
     from tvcaero import __version__ as TVCAERO_VERSION, load_settings, read_manifest
-    from tvcaero.configfile import read_config
-    from tvcaero.manifest import case_entries
-    from tvcaero.failures import stop_on_bad_input
-    from tvcaero.units import UnitCache
-    from tvcaero.snakemake_timer import release_exit_timer
-    from tvcaero.exitgc import leave_objects_to_exit
-    from tvcaero.outputs import FIT_FILES, TABLE_FILES
-    from tvcaero.params import to_plain
+    from tvcaero.settings.configfile import read_config
+    from tvcaero.cases.manifest import case_entries
+    from tvcaero.pipeline.failures import stop_on_bad_input
+    from tvcaero.settings.units import UnitCache
+    from tvcaero.workarounds.snakemake_timer import release_exit_timer
+    from tvcaero.workarounds.exitgc import leave_objects_to_exit
+    from tvcaero.products.names import FIT_FILES, TABLE_FILES
+    from tvcaero.settings.params import to_plain
 except ModuleNotFoundError as missing:
     raise WorkflowError(
         "the tvcaero package is not installed in this Python; run 'pip install -e .' in the "
@@ -65,7 +65,7 @@ REPORT_ITEMS = {
 
 
 def fit_outputs(folder):
-    """The products rule's output of each fit file (tvcaero.outputs.FIT_FILES) in `folder`, the
+    """The products rule's output of each fit file (tvcaero.products.names.FIT_FILES) in `folder`, the
     report's items marked as such."""
     outputs = {}
     for name, file in FIT_FILES.items():
@@ -85,7 +85,7 @@ def products_memory_mb(wildcards, input):
 ALL_EXPORTS = sorted({path for entry in CASE_PARAMS.values() for path in entry["exports"]})
 
 
-CASE_CACHE = "build/cache/cases"  # tvcaero.cache.RecordCache of the reductions
+CASE_CACHE = "build/cache/cases"  # tvcaero.cases.cache.RecordCache of the reductions
 
 
 def prepare_caches():
@@ -93,7 +93,7 @@ def prepare_caches():
     unit conversions, and drop the case cache when the reduction runs because the user forced
     it (--forceall, --forcerun products, --force build/cases.json), so that every case is
     reduced again rather than read back."""
-    from tvcaero.cache import RecordCache
+    from tvcaero.cases.cache import RecordCache
 
     UNIT_CACHE.save()
     dag = workflow.dag

@@ -1,7 +1,7 @@
 rule products:
     """Everything built from the CFD exports, in one job: each case's loads and coefficients
     (a case whose inputs did not change is read back from build/cache/, see
-    tvcaero.steps.reduce_cases_step), the fit of Eqs 3, 4 and 6, then the coefficients file,
+    tvcaero.pipeline.steps.reduce_cases_step), the fit of Eqs 3, 4 and 6, then the coefficients file,
     the case table, the regression tables, the lookup tables and the figures. One job, not
     one per step: a job's start and imports (pandas, lmfit, matplotlib) cost more than its
     work, and the figures are drawn in forked processes that share those imports
@@ -15,10 +15,10 @@ rule products:
         records="build/cases.json",
         # their report-file histories, which only the convergence figure reads
         histories="build/histories.json",
-        # the fit's files (tvcaero.outputs.FIT_FILES); the report's items are some of them
+        # the fit's files (tvcaero.products.names.FIT_FILES); the report's items are some of them
         # (fits/ holds copies; publish.smk)
         **fit_outputs("build/fits"),
-        # every figure as PNG and PDF (tvcaero.outputs.FIGURES); which ones depends on the
+        # every figure as PNG and PDF (tvcaero.products.names.FIGURES); which ones depends on the
         # data (the convergence figure only for cases with report-file histories)
         figures=report(
             directory("build/figures"),
@@ -38,7 +38,7 @@ rule products:
     params:
         cases=CASE_PARAMS,
         cache=CASE_CACHE,
-        # the typed settings as plain data (tvcaero.params), rebuilt by the script
+        # the typed settings as plain data (tvcaero.settings.params), rebuilt by the script
         settings=to_plain(SETTINGS.products),
         tvcaero_version=TVCAERO_VERSION,  # a new release reruns the steps
     script:

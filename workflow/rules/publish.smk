@@ -1,8 +1,8 @@
-from tvcaero.failures import failed_rules, print_failure
-from tvcaero.publish import forget as forget_publish, publish_targets
+from tvcaero.pipeline.failures import failed_rules, print_failure
+from tvcaero.pipeline.publish import forget as forget_publish, publish_targets
 
 # Name in fits/ of each product of rule products (build/fits/x -> x, build/tables/x -> tables/x,
-# the folder build/figures -> figures, published as the files it holds: tvcaero.publish); the
+# the folder build/figures -> figures, published as the files it holds: tvcaero.pipeline.publish); the
 # case records (build/cases.json) and their histories are the fit's and the figures' input,
 # not products.
 PUBLISHED = {
@@ -14,7 +14,7 @@ PUBLISHED = {
 
 rule publish:
     """Put every product into fits/ at once, once every step has succeeded (a failed run never
-    gets here): tvcaero.publish builds the new set beside fits/ and swaps the two folders, so
+    gets here): tvcaero.pipeline.publish builds the new set beside fits/ and swaps the two folders, so
     fits/ holds the complete old set or the complete new one at every instant. Its declared
     output is the manifest in build/, never a file of fits/, which Snakemake would delete
     before the job and after a failure."""
@@ -32,14 +32,14 @@ rule publish:
         python=sys.executable,  # the Python that runs Snakemake, where tvcaero is installed
     shell:
         # a shell job: Snakemake runs a run: job in a new Snakemake process (about 2 s)
-        "{params.python:q} -m tvcaero.publish {log:q} {params.folder:q} {output:q} {input:q}"
+        "{params.python:q} -m tvcaero.pipeline.publish {log:q} {params.folder:q} {output:q} {input:q}"
         " {params.names:q}"
 
 
 rule republish:
     """Publish again what rule publish published, when fits/ no longer holds it (a file edited
     or deleted by hand, fits/ removed): requested by rule all only then, under a name made of
-    what changed (tvcaero.publish.fits_change), so each such change runs it once."""
+    what changed (tvcaero.pipeline.publish.fits_change), so each such change runs it once."""
     localrule: True
     input:
         products=rules.publish.input,
@@ -53,5 +53,5 @@ rule republish:
         folder="fits",
         python=sys.executable,
     shell:
-        "{params.python:q} -m tvcaero.publish {log:q} {params.folder:q} {output:q}"
+        "{params.python:q} -m tvcaero.pipeline.publish {log:q} {params.folder:q} {output:q}"
         " {input.products:q} {params.names:q}"

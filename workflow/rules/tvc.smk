@@ -2,8 +2,8 @@
 # `snakemake tvc` flies the example's three closed-loop flights, `snakemake montecarlo` the
 # Monte Carlo. Each builds its files under build/ and publishes them into its own folder of
 # fits/ (fits/tvc/, fits/montecarlo/) the way rule publish does fits/: the folder swapped in
-# whole by tvcaero.publish, so it holds the complete old set or the complete new one; rule
-# publish carries these folders over when it swaps fits/ (tvcaero.publish.OPTIONAL_FOLDERS).
+# whole by tvcaero.pipeline.publish, so it holds the complete old set or the complete new one; rule
+# publish carries these folders over when it swaps fits/ (tvcaero.pipeline.publish.OPTIONAL_FOLDERS).
 # They read the coefficients the default run built (build/fits/coefficients.json, published
 # first), and the example vehicle.
 
@@ -39,7 +39,7 @@ rule tvc_flights:
 
 
 rule publish_tvc:
-    """fits/tvc/ swapped in whole (tvcaero.publish)."""
+    """fits/tvc/ swapped in whole (tvcaero.pipeline.publish)."""
     localrule: True
     input:
         rules.tvc_flights.output.png,
@@ -52,7 +52,7 @@ rule publish_tvc:
         python=sys.executable,
         names=["closed_loop.png", "closed_loop.csv"],
     shell:
-        "{params.python:q} -m tvcaero.publish {log:q} fits/tvc {output:q} {input:q} {params.names:q}"
+        "{params.python:q} -m tvcaero.pipeline.publish {log:q} fits/tvc {output:q} {input:q} {params.names:q}"
 
 
 rule tvc:
@@ -125,7 +125,7 @@ rule montecarlo_flights:
 
 
 rule publish_montecarlo:
-    """fits/montecarlo/ swapped in whole (tvcaero.publish)."""
+    """fits/montecarlo/ swapped in whole (tvcaero.pipeline.publish)."""
     localrule: True
     input:
         rules.montecarlo_flights.output.runs,
@@ -140,7 +140,7 @@ rule publish_montecarlo:
         python=sys.executable,
         names=["runs.csv", "summary.md", "dispersions.png", "sensitivity.png"],
     shell:
-        "{params.python:q} -m tvcaero.publish {log:q} fits/montecarlo {output:q} {input:q}"
+        "{params.python:q} -m tvcaero.pipeline.publish {log:q} fits/montecarlo {output:q} {input:q}"
         " {params.names:q}"
 
 

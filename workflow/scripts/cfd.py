@@ -10,9 +10,9 @@ from tvcaero.cfd.case import Setup
 from tvcaero.cfd.gci import report
 from tvcaero.cfd.runs import write_runs
 from tvcaero.cfd.validation import compare, grid_summary, read_experiment, write
-from tvcaero.config import load_settings
 from tvcaero.files import write_atomic
 from tvcaero.logs import run_logged
+from tvcaero.settings.config import load_settings
 
 sm = snakemake  # noqa: F821  (injected by Snakemake)
 # the settings from the workflow's merged config (config.yaml, --configfile, --config), as the

@@ -3,12 +3,12 @@ lookup tables and figures."""
 
 from pathlib import Path
 
-from tvcaero.config import ProductSettings
-from tvcaero.exitgc import leave_objects_to_exit
 from tvcaero.logs import run_logged
-from tvcaero.outputs import FIT_FILES
-from tvcaero.params import from_plain
-from tvcaero.steps import products_step
+from tvcaero.pipeline.steps import products_step
+from tvcaero.products.names import FIT_FILES
+from tvcaero.settings.config import ProductSettings
+from tvcaero.settings.params import from_plain
+from tvcaero.workarounds.exitgc import leave_objects_to_exit
 
 sm = snakemake  # noqa: F821  (injected by Snakemake)
 run_logged(

@@ -19,10 +19,10 @@ import warnings
 from collections.abc import Callable, Sequence
 from typing import TYPE_CHECKING
 
-from .errors import TvcaeroError
+from tvcaero.errors import TvcaeroError
 
 if TYPE_CHECKING:  # the model imports NumPy: only `eval` needs it
-    from .model import AeroModel
+    from tvcaero.model.evaluator import AeroModel
 
 _ROWS = (
     ("mach", "Mach number", "-"),
@@ -110,7 +110,7 @@ def _print_table(values: dict[str, float], args: argparse.Namespace) -> None:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    from .version import version
+    from tvcaero.version import version
 
     parser = argparse.ArgumentParser(prog="tvcaero", description=__doc__.split("\n\n")[0])
     parser.add_argument("--version", action="version", version=f"%(prog)s {version()}")
@@ -123,29 +123,29 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         if args.command == "envelope":
-            from .design.command import envelope_command
+            from tvcaero.design.command import envelope_command
 
             paths = envelope_command(args)
             return _output(lambda: print(*paths, sep="\n"))
         if args.command == "suggest":
-            from .design.command import suggest_command
+            from tvcaero.design.command import suggest_command
 
             report = suggest_command(args)
             return _output(lambda: print(report, end=""))
         if args.command == "montecarlo":
-            from .control.montecarlo import run_command
+            from tvcaero.control.montecarlo import run_command
 
             summary = run_command(args)
             return _output(lambda: print(summary, end=""))
         if args.command == "export":
-            from .export.jsbsim import write_jsbsim
+            from tvcaero.export.jsbsim import write_jsbsim
 
             name = write_jsbsim(args.coefficients, args.vehicle, args.output)
             return _output(lambda: print(name))
         if args.command == "example":
             paths = _write_example(args)
             return _output(lambda: print(*paths, sep="\n"))
-        from .model import AeroModel
+        from tvcaero.model.evaluator import AeroModel
 
         model = AeroModel.from_json(args.coefficients)
         with warnings.catch_warnings(record=True) as caught:
@@ -203,9 +203,9 @@ def _add_example(commands) -> None:
 
 def _write_example(args) -> list:
     """The example's files in the form `args.form`, written into `args.directory`."""
-    from .example import ALPHAS_DEG, MACHS, write_example
-    from .example_openfoam import write_openfoam_example
-    from .example_su2 import write_su2_example
+    from tvcaero.example.openfoam import write_openfoam_example
+    from tvcaero.example.su2 import write_su2_example
+    from tvcaero.example.table2 import ALPHAS_DEG, MACHS, write_example
 
     write = {
         "fluent": write_example,

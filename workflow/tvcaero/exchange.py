@@ -7,7 +7,7 @@ ctypes. Where it is missing (another OS, an old kernel or glibc, a file system w
 fallback moves the old directory aside and the new one into place: two renames, each atomic,
 with a moment between them in which the folder is absent (a reader retrying finds the new set);
 a kill in that moment leaves the old set under its aside name, which the next publish puts back
-(tvcaero.publish.recover).
+(tvcaero.pipeline.publish.recover).
 """
 
 from __future__ import annotations

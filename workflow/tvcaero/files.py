@@ -55,6 +55,12 @@ def sha256(path: str | Path) -> str:
         return hashlib.file_digest(stream, "sha256").hexdigest()
 
 
+def seal(key: str, content: str) -> str:
+    """Hex SHA-256 of `content` stored under `key` (so neither can change unnoticed): the check
+    of an entry of the case cache and of the unit cache."""
+    return hashlib.sha256(f"{key}\n{content}".encode()).hexdigest()
+
+
 def dumps_json(document: Any, *, compact: bool = False) -> str:
     """JSON text with the document's own key order, two-space indent (none if `compact`) and a
     final newline.

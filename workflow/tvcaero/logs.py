@@ -1,7 +1,7 @@
 """A job's log: :func:`run_logged` runs one step of a Snakemake job (the products, the CFD run
 matrix, the design, the Monte Carlo chunks, the publish) with the rule's log file, and turns a
 :class:`~tvcaero.errors.TvcaeroError` into one clear line and a failed job; the workflow's
-``onerror`` handler reads that line back from the log (:mod:`tvcaero.failures`)."""
+``onerror`` handler reads that line back from the log (:mod:`tvcaero.pipeline.failures`)."""
 
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ import sys
 from collections.abc import Callable
 from typing import Any
 
-from .errors import TvcaeroError
+from tvcaero.errors import TvcaeroError
 
 log = logging.getLogger("tvcaero")
 

@@ -33,13 +33,13 @@ from pathlib import Path
 
 import numpy as np
 
-from ..config import Frame, Reference, Settings
-from ..config import Freestream as Gas
-from ..manifest import Case, case_id
-from .foam import fill, number, template_files, vector
-from .settings import TOTAL, CfdSettings
-from .shape import Rocket
-from .surface import PATCHES
+from tvcaero.aero.shape import Rocket
+from tvcaero.cases.manifest import Case, case_id
+from tvcaero.cfd.foam import fill, number, template_files, vector
+from tvcaero.cfd.surface import PATCHES
+from tvcaero.settings.cfd import TOTAL, CfdSettings
+from tvcaero.settings.config import Frame, Reference, Settings
+from tvcaero.settings.config import Freestream as Gas
 
 #: One function object per surface patch.
 COMPONENTS = tuple(f"coeffs_{patch}" for patch in PATCHES)
@@ -270,7 +270,8 @@ def case_digest(case: PlannedCase, setup: Setup) -> str:
 
 def exports(case: PlannedCase, setup: Setup) -> list[Path]:
     """What the reduction reads of the solved case: its ``system/`` dictionaries and the
-    function objects' files (:func:`tvcaero.readers.openfoam_case.case_files` of the folder)."""
+    function objects' files (:func:`tvcaero.cases.readers.openfoam_case.case_files` of the
+    folder)."""
     names = [p for p in case_files(case, setup) if p.startswith("system/")]
     return sorted(Path(case.folder) / p for p in (*names, *case.force_files()))
 
@@ -286,8 +287,8 @@ def manifest_text(setup: Setup) -> str:
 
 
 def manifest_cases(setup: Setup) -> list[Case]:
-    """The manifest's cases as :func:`tvcaero.manifest.read_manifest` reads them once the cases
-    are solved, from the plan (before they are: their exports are the solve jobs' outputs)."""
+    """The manifest's cases as :func:`tvcaero.cases.manifest.read_manifest` reads them once the
+    cases are solved, from the plan (before they are: their exports are the solve jobs' outputs)."""
     cases = []
     for line, case in enumerate(plan(setup), start=2):
         file = Path(case.folder).relative_to(Path(setup.manifest).parent).as_posix()

@@ -14,7 +14,7 @@ from collections.abc import Mapping, Sequence
 from importlib import resources
 from pathlib import Path
 
-from ..errors import ConfigError
+from tvcaero.errors import ConfigError
 
 #: The built-in case template, inside the package.
 TEMPLATE = resources.files("tvcaero.cfd") / "template"

@@ -29,10 +29,10 @@ from pathlib import Path
 
 import numpy as np
 
-from ..files import write_atomic
-from ..readers.openfoam_layouts import parse_foam_file
-from .case import COEFFICIENT_FILE, SOLVER_RECORD
-from .settings import TOTAL
+from tvcaero.cases.readers.openfoam_layouts import parse_foam_file
+from tvcaero.cfd.case import COEFFICIENT_FILE, SOLVER_RECORD
+from tvcaero.files import write_atomic
+from tvcaero.settings.cfd import TOTAL
 
 #: Roache's safety factor for a three-grid study that confirms its order, and for one that
 #: cannot.

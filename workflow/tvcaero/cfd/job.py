@@ -16,11 +16,11 @@ import json
 from collections.abc import Sequence
 from pathlib import Path
 
-from ..files import write_atomic
-from ..logs import run_logged
-from ..params import from_plain, to_plain
-from .case import PlannedCase, Setup, grid_cases, plan
-from .run import make_mesh, solve, write_surface
+from tvcaero.cfd.case import PlannedCase, Setup, grid_cases, plan
+from tvcaero.cfd.run import make_mesh, solve, write_surface
+from tvcaero.files import write_atomic
+from tvcaero.logs import run_logged
+from tvcaero.settings.params import from_plain, to_plain
 
 
 def read_setup(path: str | Path) -> Setup:

@@ -20,9 +20,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import TvcaeroError
-from .case import Setup
-from .foam import vector
+from tvcaero.cfd.case import Setup
+from tvcaero.cfd.foam import vector
+from tvcaero.errors import TvcaeroError
 
 #: The surface file, in the mesh case's constant/triSurface/.
 SURFACE = "rocket.stl"

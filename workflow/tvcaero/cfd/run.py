@@ -29,12 +29,12 @@ import time
 from collections.abc import Sequence
 from pathlib import Path
 
-from ..errors import TvcaeroError
-from ..exchange import exchange
-from ..files import write_atomic
-from .case import PlannedCase, Setup, case_files, digest
-from .mesh import SURFACE, MeshCheck, mesh_files, read_check, to_case
-from .surface import Mesh, rocket_meshes, stl_text
+from tvcaero.cfd.case import PlannedCase, Setup, case_files, digest
+from tvcaero.cfd.mesh import SURFACE, MeshCheck, mesh_files, read_check, to_case
+from tvcaero.cfd.surface import Mesh, rocket_meshes, stl_text
+from tvcaero.errors import TvcaeroError
+from tvcaero.exchange import exchange
+from tvcaero.files import write_atomic
 
 #: Debian's OpenFOAM installs here (apt-get install openfoam).
 DEBIAN_OPENFOAM = Path("/usr/share/openfoam")

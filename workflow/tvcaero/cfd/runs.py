@@ -8,7 +8,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from ..files import write_atomic
+from tvcaero.files import write_atomic
 
 
 def write_runs(records: list[Path], csv_path: Path, md_path: Path) -> None:

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .shape import Body, FinSet, Rocket
+from tvcaero.aero.shape import Body, FinSet, Rocket
 
 #: Patches (STL solids) of the rocket surface, in file order.
 PATCHES = ("nose_body", "fins", "base")

@@ -11,11 +11,11 @@ Quantities, all referenced to the config's S_ref and d, slopes per radian:
 - x_cp [calibers from the nose tip]: x_ref/d − C_mα/C_Nα;
 - C_D0: the fitted C_D at α = 0;
 - C_lp per p̂ = p·d/(2V): not computed by this CFD (no spinning case); the damping formula's
-  value (:meth:`tvcaero.damping.FinSetDamping.derivatives`, paper Eq 14 corrected, as
+  value (:meth:`tvcaero.aero.damping.FinSetDamping.derivatives`, paper Eq 14 corrected, as
   ``AeroModel.rate_derivatives`` gives it; evaluated up to Mach 1, past the model's
   ``max_mach``) beside the experiment.
 
-The estimates: Barrowman's C_Nα, C_mα and x_cp (:mod:`tvcaero.barrowman`), the damping
+The estimates: Barrowman's C_Nα, C_mα and x_cp (:mod:`tvcaero.aero.barrowman`), the damping
 formula's C_lp. A Mach number outside the fitted range gets no CFD value (the model would
 extrapolate). Nothing here is tuned: the numbers are what the fits and formulas give.
 """
@@ -28,11 +28,11 @@ from pathlib import Path
 
 import numpy as np
 
-from ..barrowman import estimate
-from ..damping import FinSetDamping
-from ..errors import TvcaeroError
-from ..files import write_atomic
-from .case import Setup
+from tvcaero.aero.barrowman import estimate
+from tvcaero.aero.damping import FinSetDamping
+from tvcaero.cfd.case import Setup
+from tvcaero.errors import TvcaeroError
+from tvcaero.files import write_atomic
 
 QUANTITIES = {
     "CN_alpha": ("C_Nα [1/rad]", "{:.2f}"),

@@ -1,7 +1,7 @@
 """Thrust-vector control of the vehicle on the fitted aerodynamic model (issue 14).
 
 - :mod:`.linear`: the pitch-plane linear model at a flight condition (derivatives from
-  :class:`~tvcaero.model.AeroModel`), its short-period frequency, damping, time to double;
+  :class:`~tvcaero.model.evaluator.AeroModel`), its short-period frequency, damping, time to double;
 - :mod:`.design`: a PID attitude controller per schedule point, gains by LQR (the Python
   Control Systems Library, ``control``), gain and phase margins on the full linear model;
 - :mod:`.fcs`: the controller as JSBSim flight-control components generated from the gain
@@ -17,7 +17,7 @@ Needs the optional extra ``[tvc]`` (``control``, ``jsbsim`` and ``tqdm``).
 import os
 import tempfile
 
-from ..errors import TvcaeroError
+from tvcaero.errors import TvcaeroError
 
 INSTALL_HINT = "pip install -e '.[tvc]'"
 

@@ -13,14 +13,9 @@ from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 from xml.etree.ElementTree import Element
 
-from ..errors import ConfigError
-from ..export.jsbsim import write_root
-from ..export.vehicle import Vehicle, read_vehicle
-from ..files import write_atomic
-from ..model import AeroModel
-from .design import Gains, schedule
-from .fcs import controller_system, steps_per_sample
-from .flight import (
+from tvcaero.control.design import Gains, schedule
+from tvcaero.control.fcs import controller_system, steps_per_sample
+from tvcaero.control.flight import (
     ACTIVE_THRUST_FRACTION,
     DT,
     Outcome,
@@ -32,6 +27,11 @@ from .flight import (
     outcome,
     reference_of,
 )
+from tvcaero.errors import ConfigError
+from tvcaero.export.jsbsim import write_root
+from tvcaero.export.vehicle import Vehicle, read_vehicle
+from tvcaero.files import write_atomic
+from tvcaero.model.evaluator import AeroModel
 
 #: The example's crosswind: toward the east [m/s] (from the west, across the northward
 #: launch), and the thrust misalignment in pitch [rad].
@@ -135,8 +135,8 @@ def outcomes_csv(flights: dict[str, tuple[Record, Outcome]]) -> str:
 def run(coefficients: str | Path, vehicle: str | Path, output: str | Path) -> dict:
     """Fly the example's three flights; write ``closed_loop.png`` and ``closed_loop.csv``
     into `output` (each atomically)."""
-    from . import require_extra
-    from .figure import closed_loop_figure
+    from tvcaero.control import require_extra
+    from tvcaero.control.figure import closed_loop_figure
 
     require_extra()
     model = AeroModel.from_json(coefficients)
@@ -155,7 +155,7 @@ def main(argv: list[str] | None = None) -> None:
     workflow's tvc step (:func:`run`, errors as tvcaero's messages)."""
     import sys
 
-    from ..logs import run_logged
+    from tvcaero.logs import run_logged
 
     args = list(sys.argv[1:] if argv is None else argv)
     if len(args) != 4:

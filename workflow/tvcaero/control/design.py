@@ -28,8 +28,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..model import AeroModel
-from .linear import Condition, pitch_model
+from tvcaero.control.linear import Condition, pitch_model
+from tvcaero.model.evaluator import AeroModel
 
 #: Bryson allowances: attitude error [rad], its integral [rad·s], pitch rate [rad/s].
 ERROR_MAX = math.radians(1.0)

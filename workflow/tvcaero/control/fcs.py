@@ -36,10 +36,10 @@ from xml.etree.ElementTree import Element, SubElement
 
 import numpy as np
 
-from ..export.english_units import M_PER_FT, PA_PER_PSF
-from ..export.jsbsim import GIMBAL_COMMANDS
-from ..export.vehicle import Tvc
-from .design import Gains
+from tvcaero.control.design import Gains
+from tvcaero.export.jsbsim import GIMBAL_COMMANDS
+from tvcaero.export.vehicle import Tvc
+from tvcaero.settings.english_units import M_PER_FT, PA_PER_PSF
 
 PREFIX = "fcs/tvcaero/controller"
 #: How closely the reference tables reproduce the reference flight between their rows: angles

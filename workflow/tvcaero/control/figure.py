@@ -9,8 +9,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..files import write_atomic
-from .flight import QBAR_MIN
+from tvcaero.control.flight import QBAR_MIN
+from tvcaero.files import write_atomic
 
 COLOURS = ("#d62728", "#1f77b4", "#2ca02c")  # each ≥ 3:1 against white
 
@@ -67,7 +67,7 @@ def dispersions_figure(rows: list[dict], limit_deg: float, path: str | Path) -> 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from .statistics import LABELS
+    from tvcaero.control.statistics import LABELS
 
     keys = (
         "apogee_m", "peak_alpha_deg", "peak_qbar_alpha_kpa_deg", "peak_gimbal_deg",
@@ -95,7 +95,7 @@ def sensitivity_figure(rows: list[dict], inputs: list[str], path: str | Path) ->
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from .statistics import LABELS, rank_correlations
+    from tvcaero.control.statistics import LABELS, rank_correlations
 
     outcomes = ("peak_qbar_alpha_kpa_deg", "peak_gimbal_deg")
     rho = rank_correlations(rows, inputs, outcomes)

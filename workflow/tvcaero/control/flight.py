@@ -33,7 +33,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..export.english_units import (
+from tvcaero.control.linear import Condition
+from tvcaero.export.jsbsim import GIMBAL_COMMANDS, GIMBAL_POSITIONS, MISALIGNMENTS
+from tvcaero.settings.english_units import (
     KG_M2_PER_SLUG_FT2,
     KG_PER_SLUG,
     M_PER_FT,
@@ -41,8 +43,6 @@ from ..export.english_units import (
     N_PER_LBF,
     PA_PER_PSF,
 )
-from ..export.jsbsim import GIMBAL_COMMANDS, GIMBAL_POSITIONS, MISALIGNMENTS
-from .linear import Condition
 
 DT = 0.0025  # s, JSBSim's step (4 per controller sample at 100 Hz)
 #: JSBSim's integrator of the rotational rates: 3 = Adams–Bashforth 2 (FGPropagate). Its
@@ -326,7 +326,7 @@ class Outcome:
 
 def outcome(record: Record, tvc, reference: Reference, model) -> Outcome:
     """The :class:`Outcome` of `record` (`tvc` the vehicle's :class:`Tvc`, `model` the
-    :class:`~tvcaero.model.AeroModel` whose fitted range counts)."""
+    :class:`~tvcaero.model.evaluator.AeroModel` whose fitted range counts)."""
     thrust = record["thrust"]
     powered = thrust > ACTIVE_THRUST_FRACTION * thrust.max()
     peak = int(np.argmax(thrust))

@@ -30,8 +30,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..atmosphere import standard_atmosphere
-from ..model import AeroModel
+from tvcaero.aero.atmosphere import standard_atmosphere
+from tvcaero.model.evaluator import AeroModel
 
 #: α step of the central differences [deg] (the formulas are smooth in α at 0: odd in α).
 ALPHA_STEP_DEG = 1e-3

@@ -27,7 +27,7 @@ The controller and its reference are those of the nominal model and vehicle
 (:func:`tvcaero.control.closed_loop.plan`): the draws test it against what it was not
 designed on. Every flight leaves the launch rail (``launch.rail_length``). The aerodynamics are
 JSBSim functions of the drawn model, evaluated beyond the fitted α/Mach range too: nothing
-silences :class:`~tvcaero.model.ExtrapolationWarning`, and each flight's outcome
+silences :class:`~tvcaero.model.evaluator.ExtrapolationWarning`, and each flight's outcome
 ``outside_fit_fraction`` (summary.md) is the fraction of its powered time above q̄ = 1 kPa
 spent outside that range. ``runs.csv``
 holds one row per flight (its index, seed, every draw and the :class:`~.flight.Outcome`);
@@ -56,110 +56,25 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import ConfigError
-from ..export.jsbsim import write_root
-from ..export.vehicle import Vehicle, read_vehicle
-from ..files import write_atomic
-from ..model import AeroModel
-from .closed_loop import Plan, plan, setup
-from .fcs import Wind, wind_system
-from .flight import COAST_COLUMNS, OUTCOME_COLUMNS, Outcome, Setup, fly, outcome
+from tvcaero.control.closed_loop import Plan, plan, setup
+from tvcaero.control.dispersions import (
+    DISPERSIONS,
+    INPUTS,
+    POSITIVE,
+    Dispersions,
+    Distribution,
+    normal,
+    uniform,
+)
+from tvcaero.control.fcs import Wind, wind_system
+from tvcaero.control.flight import COAST_COLUMNS, OUTCOME_COLUMNS, Outcome, Setup, fly, outcome
+from tvcaero.errors import ConfigError
+from tvcaero.export.jsbsim import write_root
+from tvcaero.export.vehicle import Vehicle, read_vehicle
+from tvcaero.files import write_atomic
+from tvcaero.model.evaluator import AeroModel
 
 STATIC = ("CL", "CD", "CM")  # the static coefficients drawn
-
-
-@dataclass(frozen=True)
-class Distribution:
-    """A dispersed input's distribution, in its SI unit: ``normal`` (a = mean, b = σ) or
-    ``uniform`` (a = low, b = high)."""
-
-    kind: str
-    a: float
-    b: float
-
-    def draw(self, rng: np.random.Generator) -> float:
-        if self.kind == "normal":
-            return float(rng.normal(self.a, self.b)) if self.b > 0 else self.a
-        return float(rng.uniform(self.a, self.b))
-
-    def describe(self, unit: str, scale: float = 1.0) -> str:
-        a, b = self.a * scale, self.b * scale
-        if self.kind == "normal":
-            return f"normal, mean {a:g} {unit}, σ {b:g} {unit}".replace(" %", "%")
-        return f"uniform {a:g}–{b:g} {unit}".replace(" %", "%")
-
-
-def _normal(sigma: float, mean: float = 0.0) -> Distribution:
-    return Distribution("normal", mean, sigma)
-
-
-def _uniform(low: float, high: float) -> Distribution:
-    return Distribution("uniform", low, high)
-
-
-@dataclass(frozen=True)
-class Dispersions:
-    """The dispersed inputs (SI; the relative ones are changes: 0.01 = +1 %); the defaults
-    in :data:`DISPERSIONS`."""
-
-    wind_speed: Distribution  # m/s at 20 ft
-    wind_toward: Distribution  # rad from north
-    gust_amplitude: Distribution  # m/s
-    gust_toward: Distribution  # rad
-    gust_onset: Distribution  # s
-    gust_half_duration: Distribution  # s
-    impulse: Distribution  # rel
-    burn_time: Distribution  # rel
-    dry_mass: Distribution  # rel
-    cg: Distribution  # m, aft
-    inertia: Distribution  # rel
-    actuator_lag: Distribution  # rel
-    rate_limit: Distribution  # rel
-    misalignment_pitch: Distribution  # rad
-    misalignment_yaw: Distribution  # rad
-
-
-#: The default dispersions (config.yaml's ``montecarlo.dispersions`` replaces any of them).
-DISPERSIONS = Dispersions(
-    wind_speed=_uniform(0.0, 5.0),
-    wind_toward=_uniform(0.0, 2 * math.pi),
-    gust_amplitude=_uniform(0.0, 5.0),
-    gust_toward=_uniform(0.0, 2 * math.pi),
-    gust_onset=_uniform(0.5, 8.0),
-    gust_half_duration=_uniform(0.1, 0.5),
-    impulse=_normal(0.01),
-    burn_time=_normal(0.01),
-    dry_mass=_normal(0.02),
-    cg=_normal(0.010),
-    inertia=_normal(0.05),
-    actuator_lag=_normal(0.10),
-    rate_limit=_normal(0.05),
-    misalignment_pitch=_normal(math.radians(0.25)),
-    misalignment_yaw=_normal(math.radians(0.25)),
-)
-
-
-#: Each dispersed input: its kind of quantity (tvcaero.units; "relative": a fraction or "%"),
-#: its runs.csv column and the factor from SI to that column's unit.
-INPUTS = {
-    "wind_speed": ("velocity", "wind_20ft_m_s", 1.0),
-    "wind_toward": ("angle", "wind_toward_deg", 180 / math.pi),
-    "gust_amplitude": ("velocity", "gust_m_s", 1.0),
-    "gust_toward": ("angle", "gust_toward_deg", 180 / math.pi),
-    "gust_onset": ("time", "gust_onset_s", 1.0),
-    "gust_half_duration": ("time", "gust_half_duration_s", 1.0),
-    "impulse": ("relative", "impulse_rel", 1.0),
-    "burn_time": ("relative", "burn_time_rel", 1.0),
-    "dry_mass": ("relative", "dry_mass_rel", 1.0),
-    "cg": ("length", "cg_offset_m", 1.0),
-    "inertia": ("relative", "inertia_rel", 1.0),
-    "actuator_lag": ("relative", "actuator_lag_rel", 1.0),
-    "rate_limit": ("relative", "rate_limit_rel", 1.0),
-    "misalignment_pitch": ("angle", "misalignment_pitch_deg", 180 / math.pi),
-    "misalignment_yaw": ("angle", "misalignment_yaw_deg", 180 / math.pi),
-}
-#: Inputs that must stay positive: drawn values for which the flight would be meaningless.
-POSITIVE = ("wind_speed", "gust_half_duration")
 
 
 @dataclass(frozen=True)
@@ -192,7 +107,7 @@ def _relative(value: Any, where: str) -> float:
 def read_config(section: dict[str, Any], at=str) -> MonteCarloConfig:
     """The :class:`MonteCarloConfig` of a (schema-validated) ``montecarlo`` section; `at`
     gives a key's file and line for the messages."""
-    from ..units import to_si
+    from tvcaero.settings.units import to_si
 
     base = MonteCarloConfig()
     chosen: dict[str, Distribution] = {}
@@ -213,11 +128,11 @@ def read_config(section: dict[str, Any], at=str) -> MonteCarloConfig:
 
         if entry.get("distribution") == "normal":
             mean = value("mean") if "mean" in entry else 0.0
-            dist = _normal(value("sigma"), mean)
+            dist = normal(value("sigma"), mean)
             if dist.b < 0:
                 raise ConfigError(f"{where}.sigma: must be ≥ 0")
         else:
-            dist = _uniform(value("low"), value("high"))
+            dist = uniform(value("low"), value("high"))
             if dist.b < dist.a:
                 raise ConfigError(f"{where}: high is below low")
         if kind == "relative" and dist.kind == "normal" and dist.a - 5 * dist.b <= -1:
@@ -485,7 +400,7 @@ def exit_on_sigterm() -> None:
 
 def prepare(coefficients: str | Path, vehicle: str | Path, config: MonteCarloConfig, directory):
     """The :class:`Job` of a run, its plan's roots under `directory`."""
-    from . import require_extra
+    from tvcaero.control import require_extra
 
     require_extra()
     model = AeroModel.from_json(coefficients)
@@ -547,8 +462,8 @@ def publish_results(rows, coefficients, vehicle, config: MonteCarloConfig, out: 
     """summary.md, dispersions.png and sensitivity.png of `rows` into `out`; the sensitivity
     leaves out the model-form draws z of coefficients whose file has no model-form term
     (they do not enter the flight)."""
-    from .figure import dispersions_figure, sensitivity_figure
-    from .statistics import summary
+    from tvcaero.control.figure import dispersions_figure, sensitivity_figure
+    from tvcaero.control.statistics import summary
 
     tvc = read_vehicle(vehicle).tvc
     assert tvc is not None
@@ -615,8 +530,8 @@ def run(
 
 def run_command(args) -> str:
     """``tvcaero montecarlo`` (its argparse namespace): run, return summary.md's text."""
-    from ..config import validate_config
-    from ..configfile import read_config as read_files
+    from tvcaero.settings.config import validate_config
+    from tvcaero.settings.configfile import read_config as read_files
 
     merged, locator = read_files(args.config) if args.config else ({}, None)
     section = merged.get("montecarlo", {})
@@ -638,7 +553,7 @@ def main(argv: list[str] | None = None) -> None:
     import json
     import sys
 
-    from ..logs import run_logged
+    from tvcaero.logs import run_logged
 
     args = list(sys.argv[1:] if argv is None else argv)
     usage = (

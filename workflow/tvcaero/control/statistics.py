@@ -86,7 +86,7 @@ def summary(rows, config, inputs: list[str], tvc, aero: dict) -> str:
     """summary.md: the runs, the aerodynamic draws (`aero`: each coefficient's prediction
     block), the dispersions, each outcome's statistics, the limits, the time outside the
     fitted range and the drivers."""
-    from .montecarlo import INPUTS
+    from tvcaero.control.dispersions import INPUTS
 
     n = len(rows)
     d = config.dispersions

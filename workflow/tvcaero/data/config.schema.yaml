@@ -246,7 +246,7 @@ properties:
         properties:
           nose_shape:
             enum: [cone, tangent_ogive, von_karman]
-            description: The nose profile (tvcaero.cfd.shape cites each formula).
+            description: The nose profile (tvcaero.aero.shape cites each formula).
           nose_length:
             $ref: "#/$defs/quantity"
             description: Nose length from the tip to the start of the cylinder [length].

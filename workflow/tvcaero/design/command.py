@@ -9,19 +9,19 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import ConfigError
-from ..files import write_atomic
-from .envelope import Envelope, from_box, read_envelope, write_envelope
-from .settings import DesignConfig, read_design
-from .suggest import Cases
+from tvcaero.design.envelope import Envelope, from_box, read_envelope, write_envelope
+from tvcaero.design.settings import DesignConfig, read_design
+from tvcaero.design.suggest import Cases
+from tvcaero.errors import ConfigError
+from tvcaero.files import write_atomic
 
 
 def design_config(path: str) -> DesignConfig:
     """config ``design`` of the config file `path` ('' for the defaults), validated."""
     if not path:
         return read_design({})
-    from ..config import validate_config
-    from ..configfile import read_config
+    from tvcaero.settings.config import validate_config
+    from tvcaero.settings.configfile import read_config
 
     merged, locator = read_config(path)
     validate_config(merged, locator.at)
@@ -55,7 +55,7 @@ def make_envelope(config: DesignConfig, coefficients: str, vehicle: str) -> Enve
     if spec.source == "box":
         return from_box(spec.alpha_deg, spec.mach, source=f"the box alpha {spec.alpha_deg} "
                         f"deg x Mach {spec.mach}")  # fmt: skip
-    from .flights import flight_envelope, montecarlo_envelope
+    from tvcaero.design.flights import flight_envelope, montecarlo_envelope
 
     if spec.source == "montecarlo":
         return montecarlo_envelope(coefficients, vehicle, spec)
@@ -65,7 +65,7 @@ def make_envelope(config: DesignConfig, coefficients: str, vehicle: str) -> Enve
 def envelope_files(config: DesignConfig, coefficients, vehicle, cases, output) -> list[str]:
     """Write envelope.csv and envelope.png (over the cases of the table `cases`) into
     `output`; return their paths."""
-    from .figure import envelope_figure
+    from tvcaero.design.figure import envelope_figure
 
     envelope = make_envelope(config, coefficients, vehicle)
     out = Path(output)
@@ -77,9 +77,9 @@ def envelope_files(config: DesignConfig, coefficients, vehicle, cases, output) -
 def suggest_files(config: DesignConfig, n: int, envelope, cases, output):
     """Write suggested.csv, suggested.md and envelope.png (with the `n` suggestions) into
     `output`; return the report's text and the :class:`~tvcaero.design.suggest.Design`."""
-    from .figure import envelope_figure
-    from .report import suggested_csv, suggested_markdown
-    from .suggest import suggest
+    from tvcaero.design.figure import envelope_figure
+    from tvcaero.design.report import suggested_csv, suggested_markdown
+    from tvcaero.design.suggest import suggest
 
     if n < 1:
         raise ConfigError(f"--n {n}: the number of cases to suggest is at least 1")
@@ -103,9 +103,9 @@ def openfoam_cases(config_path: str, design, output) -> list[str]:
     once they are listed in ``cfd.points`` (:func:`accept_lines`)."""
     if not config_path:
         return []
-    from ..cfd.case import Setup, case_files, planned_case
-    from ..config import load_settings
-    from ..configfile import read_config
+    from tvcaero.cfd.case import Setup, case_files, planned_case
+    from tvcaero.settings.config import load_settings
+    from tvcaero.settings.configfile import read_config
 
     merged, locator = read_config(config_path)
     settings = load_settings(merged, locator)
@@ -155,7 +155,7 @@ def main(argv: list[str] | None = None) -> None:
     import json
     import sys
 
-    from ..logs import run_logged
+    from tvcaero.logs import run_logged
 
     args = list(sys.argv[1:] if argv is None else argv)
     if len(args) != 7 or args[0] not in ("envelope", "suggest"):

@@ -19,8 +19,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import ConfigError
-from ..files import write_atomic
+from tvcaero.errors import ConfigError
+from tvcaero.files import write_atomic
 
 #: How a flight's steps are weighted (config ``design.envelope.weighting``).
 WEIGHTINGS = ("time", "dynamic_pressure")

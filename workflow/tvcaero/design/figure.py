@@ -8,9 +8,9 @@ from pathlib import Path
 
 import numpy as np
 
-from ..files import write_atomic
-from .envelope import Envelope
-from .suggest import Cases, Design
+from tvcaero.design.envelope import Envelope
+from tvcaero.design.suggest import Cases, Design
+from tvcaero.files import write_atomic
 
 _METADATA = {"Software": None}  # no software stamp: the same inputs give the same bytes
 
@@ -24,7 +24,7 @@ def envelope_figure(
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from ..figures import STYLE
+    from tvcaero.products.figures import STYLE
 
     with plt.style.context(str(STYLE)):
         figure, axes = plt.subplots(figsize=(6.4, 4.2))

@@ -12,9 +12,9 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import ConfigError
-from .envelope import Envelope, from_trace, pool
-from .settings import EnvelopeSource
+from tvcaero.design.envelope import Envelope, from_trace, pool
+from tvcaero.design.settings import EnvelopeSource
+from tvcaero.errors import ConfigError
 
 
 def _trace_envelope(record, spec: EnvelopeSource, source: str) -> Envelope:
@@ -41,11 +41,11 @@ def flight_envelope(
     """Fly the TVC-on flight of `vehicle` with the model `coefficients` in `spec`'s crosswind
     [m/s] (toward the east, the launch northward; the example's thrust misalignment), and
     return its envelope."""
-    from ..control import require_extra
-    from ..control.closed_loop import plan, setup
-    from ..control.flight import fly
-    from ..export.vehicle import read_vehicle
-    from ..model import AeroModel
+    from tvcaero.control import require_extra
+    from tvcaero.control.closed_loop import plan, setup
+    from tvcaero.control.flight import fly
+    from tvcaero.export.vehicle import read_vehicle
+    from tvcaero.model.evaluator import AeroModel
 
     require_extra()
     model = AeroModel.from_json(coefficients)
@@ -66,11 +66,11 @@ def montecarlo_records(
     (:func:`~tvcaero.control.montecarlo.row_flight`), the wind's
     surface roughness `roughness` [m] (config ``montecarlo.roughness``); a ConfigError naming
     the file when it is missing or holds fewer rows."""
-    from ..control import montecarlo, require_extra
-    from ..control.closed_loop import plan
-    from ..control.flight import fly
-    from ..export.vehicle import read_vehicle
-    from ..model import AeroModel
+    from tvcaero.control import montecarlo, require_extra
+    from tvcaero.control.closed_loop import plan
+    from tvcaero.control.flight import fly
+    from tvcaero.export.vehicle import read_vehicle
+    from tvcaero.model.evaluator import AeroModel
 
     runs = Path(runs)
     if not runs.is_file():
@@ -101,7 +101,7 @@ def montecarlo_envelope(
     """The pooled envelope of the Monte Carlo's first `spec.flights` flights
     (:func:`montecarlo_records`), each flight's powered steps weighted as the flight source's
     and each flight with a total weight of 1/N."""
-    from ..control.montecarlo import MonteCarloConfig
+    from tvcaero.control.montecarlo import MonteCarloConfig
 
     roughness = MonteCarloConfig().roughness if spec.roughness is None else spec.roughness
     records = montecarlo_records(coefficients, vehicle, spec.runs, spec.flights, roughness)

@@ -17,8 +17,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .envelope import Envelope
-from .suggest import Cases, DesignSettings, Region, fit_candidates, suggest
+from tvcaero.design.envelope import Envelope
+from tvcaero.design.suggest import Cases, DesignSettings, Region, fit_candidates, suggest
 
 #: The paper's grid: α [deg] × Mach.
 GRID_ALPHAS_DEG = (0.0, 2.5, 5.0)

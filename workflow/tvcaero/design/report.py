@@ -7,7 +7,7 @@ from __future__ import annotations
 import csv
 import io
 
-from .suggest import Design
+from tvcaero.design.suggest import Design
 
 _COLUMNS = (
     "case", "alpha_deg", "mach", "error_removed_percent", "flight_fraction_near",

@@ -8,8 +8,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
-from ..errors import ConfigError
-from .suggest import DesignSettings, Region
+from tvcaero.design.suggest import DesignSettings, Region
+from tvcaero.errors import ConfigError
 
 
 @dataclass(frozen=True)
@@ -48,7 +48,7 @@ def _range(values: list[float], where: str) -> tuple[float, float]:
 def read_design(config: dict[str, Any], at=str) -> DesignConfig:
     """The :class:`DesignConfig` of a validated config (its ``design`` and
     ``fit.max_alpha_deg``); `at` gives a key's file and line."""
-    from ..units import to_si
+    from tvcaero.settings.units import to_si
 
     section = config.get("design", {})
     env = section.get("envelope", {})
@@ -56,7 +56,7 @@ def read_design(config: dict[str, Any], at=str) -> DesignConfig:
     source = env.get("source", "flight")
     roughness = None
     if source == "montecarlo":  # the wind the Monte Carlo's rows were flown in
-        from ..control.montecarlo import read_config as read_montecarlo
+        from tvcaero.control.montecarlo import read_config as read_montecarlo
 
         roughness = read_montecarlo(config.get("montecarlo", {}), at).roughness
     envelope = EnvelopeSource(

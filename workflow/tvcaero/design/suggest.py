@@ -2,8 +2,8 @@
 squared error of the fit a team would publish.
 
 For each load that matters (config ``design.loads``; the fitted C_L and C_M by default) every
-built-in candidate of :data:`tvcaero.models.CANDIDATES` is fitted to the cases
-(:func:`tvcaero.fitting.fit_coefficient`) and weighted by its Akaike weight
+built-in candidate of :data:`tvcaero.aero.models.CANDIDATES` is fitted to the cases
+(:func:`tvcaero.fit.fitting.fit_coefficient`) and weighted by its Akaike weight
 w_k ∝ exp(−ΔAICc_k/2) (Burnham & Anderson, *Model Selection and Multimodel Inference*, 2nd ed.,
 2002, Sec. 2.9).
 
@@ -18,12 +18,12 @@ between-model part of the variance of a Bayesian model average (Hoeting et al., 
 model averaging: a tutorial", *Statistical Science* 14, 1999): where the candidates disagree
 the truth is uncertain even if each one's own variance is small; r the larger of
 ``design.discrepancy_percent``/100 and the cases' relative residual scatter about the fits
-(:attr:`tvcaero.fitting.FitResult.relative_scatter`, Akaike-weighted: what the cases show of
+(:attr:`tvcaero.fit.fitting.FitResult.relative_scatter`, Akaike-weighted: what the cases show of
 the candidates' lack of fit). A CFD case adds scatter ε of standard deviation (s/100)·|f̄|,
 s = ``design.scatter_percent``.
 
 The published fit is least squares, linearised at the candidate's optimum: θ̂ − θ =
-A(δ_X + ε), A = (JᵀJ)⁻¹Jᵀ, J the Jacobian at the cases X (:func:`tvcaero.fitting.jacobian`);
+A(δ_X + ε), A = (JᵀJ)⁻¹Jᵀ, J the Jacobian at the cases X (:func:`tvcaero.fit.fitting.jacobian`);
 with ``design.fit_weighting: envelope`` weighted least squares, A = (JᵀΩJ)⁻¹JᵀΩ, Ω each
 case's share of the envelope (:func:`envelope_weights`).
 Its expected squared error at an envelope point x (j = J at x) is
@@ -51,12 +51,12 @@ from functools import lru_cache
 
 import numpy as np
 
-from .. import projection
-from ..errors import ConfigError, FitError
-from ..fitting import FitResult, evaluate, fit_coefficient, information_criteria, jacobian
-from ..models import CANDIDATES, ModelSpec, informative, resolve
-from ..uncertainty import relative_scatter
-from .envelope import Envelope
+from tvcaero.aero.models import CANDIDATES, ModelSpec, informative, resolve
+from tvcaero.design.envelope import Envelope
+from tvcaero.errors import ConfigError, FitError
+from tvcaero.fit import projection
+from tvcaero.fit.fitting import FitResult, evaluate, fit_coefficient, information_criteria, jacobian
+from tvcaero.fit.uncertainty import relative_scatter
 
 #: The normal quantile of a two-sided 95 % interval.
 Z_95 = 1.959963984540054
@@ -113,11 +113,11 @@ class Cases:
 
 @dataclass(frozen=True)
 class WeightedFit:
-    """A candidate fitted by weighted least squares (:func:`tvcaero.projection.solve`, exact
+    """A candidate fitted by weighted least squares (:func:`tvcaero.fit.projection.solve`, exact
     for the built-in candidates' linear bases): what the design reads of a fit. `sse` is the
     weighted sum of squares Σ ω_i r_i² (the weights of the informative cases, mean 1),
     `relative_scatter` the fit's sqrt(Σ((y − f)/f)²/(n − k))
-    (:func:`tvcaero.uncertainty.relative_scatter`)."""
+    (:func:`tvcaero.fit.uncertainty.relative_scatter`)."""
 
     model: str
     spec: ModelSpec
@@ -221,7 +221,7 @@ def fit_candidates(
 ) -> tuple[Candidate, ...]:
     """Every candidate of `load` that fits the cases with an error estimate, with its Akaike
     weight (equal weights where no AICc is finite: too few cases to compare them). Without
-    `envelope` the paper's unweighted least squares (:func:`tvcaero.fitting.fit_coefficient`);
+    `envelope` the paper's unweighted least squares (:func:`tvcaero.fit.fitting.fit_coefficient`);
     with it, least squares weighted by :func:`envelope_weights` (scaled to mean 1 over the
     informative cases; the AICc then of the weighted sum of squares). The last few results are
     kept: the design loop asks for the same cases' fits twice."""

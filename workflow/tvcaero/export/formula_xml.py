@@ -22,7 +22,7 @@ import ast
 from collections.abc import Callable, Mapping
 from xml.etree.ElementTree import Element, SubElement
 
-from ..errors import TvcaeroError
+from tvcaero.errors import TvcaeroError
 
 
 class FormulaError(TvcaeroError):

@@ -45,7 +45,7 @@ r × F transfer: the moment functions are the model's moment about the current C
 (x_ref − x_cg)/d·(C_L cos α + C_D sin α) with the fins' arm x_AC = x_fin AC − x_cg, exactly
 ``AeroModel.loads(..., x_cg=cg)``.
 
-Units (one conversion each; exact values in :mod:`tvcaero.export.english_units`)
+Units (one conversion each; exact values in :mod:`tvcaero.settings.english_units`)
 -----------------------------------------------------------------------------------
 - lengths: m → in (÷ 0.0254) for positions, m → ft (÷ 0.3048) for S_ref [ft²], d [ft], radii;
   JSBSim's ``inertia/cg-x-in`` × 0.0254 is the CG [m from the nose tip] the damping uses;
@@ -72,12 +72,12 @@ import re
 from pathlib import Path
 from xml.etree.ElementTree import Element, SubElement, indent, tostring
 
-from ..files import write_atomic
-from ..model import AeroModel
-from .english_units import KG_M2_PER_SLUG_FT2, KG_PER_LB, M_PER_FT, M_PER_IN
-from .jsbsim_aero import aerodynamics
-from .jsbsim_thrust import ThrustTable, thrust_table
-from .vehicle import Tvc, Vehicle, read_thrust_curve, read_vehicle
+from tvcaero.export.jsbsim_aero import aerodynamics
+from tvcaero.export.jsbsim_thrust import ThrustTable, thrust_table
+from tvcaero.export.vehicle import Tvc, Vehicle, read_thrust_curve, read_vehicle
+from tvcaero.files import write_atomic
+from tvcaero.model.evaluator import AeroModel
+from tvcaero.settings.english_units import KG_M2_PER_SLUG_FT2, KG_PER_LB, M_PER_FT, M_PER_IN
 
 #: The property a controller writes to gimbal the engine [rad] (pitch: nose-up thrust
 #: deflection per JSBSim's thruster pitch angle; yaw likewise); the systems pass them on.

@@ -3,8 +3,8 @@
 Every quantity is a JSBSim ``<function>`` evaluated each frame, no table: the static
 coefficients are the coefficients file's formula texts translated by
 :mod:`~tvcaero.export.formula_xml`, the damping terms the formulas of
-:class:`tvcaero.damping.FinSetDamping` with its constants, the moment transfer that of
-:meth:`tvcaero.model.AeroModel.coefficients`. Frames, signs and units: see
+:class:`tvcaero.aero.damping.FinSetDamping` with its constants, the moment transfer that of
+:meth:`tvcaero.model.evaluator.AeroModel.coefficients`. Frames, signs and units: see
 :mod:`tvcaero.export.jsbsim`. The named intermediate results are properties under
 ``aero/tvcaero/`` (``alpha-deg``, ``CL``, ``CM-cg``, …), for output and for a later controller.
 """
@@ -15,12 +15,12 @@ from collections.abc import Callable
 from functools import partial
 from xml.etree.ElementTree import Element, SubElement
 
-from .. import damping
-from ..document import fin_set
-from ..model import AeroModel
-from ..uncertainty import Prediction
-from .english_units import M_PER_FT, M_PER_IN
-from .formula_xml import formula_element, property_element, value_element
+from tvcaero.aero import damping
+from tvcaero.export.formula_xml import formula_element, property_element, value_element
+from tvcaero.fit.document import fin_set
+from tvcaero.fit.uncertainty import Prediction
+from tvcaero.model.evaluator import AeroModel
+from tvcaero.settings.english_units import M_PER_FT, M_PER_IN
 
 P = "aero/tvcaero/"
 #: Appends one element to a parent and returns it.
@@ -143,7 +143,7 @@ def _static_functions(aero: Element, model: AeroModel, source: str) -> None:
 def _scatter_factor(prediction: Prediction, e: float, z: float) -> Build:
     """1 + e + z·σ_mf(α, M) of a prediction draw, σ_mf = model_form_percent/100·(1 + g), g =
     max(0, |α| − α_max)/α_max + max(0, M − M_max, M_min − M)/(M_max − M_min)
-    (:meth:`tvcaero.uncertainty.Prediction.model_form`, the same guards on the widths); the
+    (:meth:`tvcaero.fit.uncertainty.Prediction.model_form`, the same guards on the widths); the
     constant 1 + e when the file has no model-form term."""
     if prediction.model_form_percent == 0 or z == 0:
         return _v(1.0 + e)

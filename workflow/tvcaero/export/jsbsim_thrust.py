@@ -27,8 +27,8 @@ from dataclasses import dataclass
 
 from scipy.optimize import brentq
 
-from ..errors import ConfigError
-from .english_units import KG_PER_LB, N_PER_LBF
+from tvcaero.errors import ConfigError
+from tvcaero.settings.english_units import KG_PER_LB, N_PER_LBF
 
 #: Pieces of equal time each linear segment of the thrust curve is cut into.
 SUBDIVISIONS = 16

@@ -122,9 +122,9 @@ from importlib import metadata
 from pathlib import Path
 from typing import Any
 
-from ..atmosphere import ALTITUDE_RANGE, standard_atmosphere
-from ..errors import TvcaeroError
-from ..model import AeroModel
+from tvcaero.aero.atmosphere import ALTITUDE_RANGE, standard_atmosphere
+from tvcaero.errors import TvcaeroError
+from tvcaero.model.evaluator import AeroModel
 
 try:  # the optional extra: the module imports without it, its functions explain what to do
     from rocketpy import GenericSurface as _GenericSurface
@@ -288,8 +288,8 @@ def rocketpy_surface(
     instead (see the module docstring for why). Raises :class:`RocketPyError` if RocketPy is
     not installed. The surface has no Mach range of its own: it evaluates the model at
     RocketPy's Mach, so a flight that passes the file's ``validity.max_mach`` (config
-    ``model.max_mach``) stops with the model's :class:`~tvcaero.model.EvaluationError` naming
-    the limit, never with numbers from nearer the Prandtl–Glauert singularity.
+    ``model.max_mach``) stops with the model's :class:`~tvcaero.model.evaluator.EvaluationError`
+    naming the limit, never with numbers from nearer the Prandtl–Glauert singularity.
     """
     _require_rocketpy()
     model = _load(source)
@@ -369,7 +369,7 @@ def add_to_rocket(
 
 def set_icao_atmosphere(environment: Any, wind_u: Any = 0.0, wind_v: Any = 0.0) -> None:
     """Give a RocketPy ``Environment`` the ICAO standard atmosphere that
-    :meth:`AeroModel.loads` uses (:func:`tvcaero.atmosphere.standard_atmosphere`), so that
+    :meth:`AeroModel.loads` uses (:func:`tvcaero.aero.atmosphere.standard_atmosphere`), so that
     RocketPy's density and speed of sound are the model's to rounding.
 
     RocketPy's own ``"standard_atmosphere"`` differs from it by up to 2e-4 in density and

@@ -4,12 +4,12 @@ The vehicle file holds mass properties in SI (kg, m, kg·m²; distances aft of t
 ``*_from_nose`` or forward of the nozzle exit ``*_from_nozzle``), the motor (thrust-curve
 CSV, dry mass and inertia, BATES grains) and the launch (rail, inclination, heading); see
 ``examples/data/README.md``. It is read with the project's strict YAML reader
-(:func:`tvcaero.configfile.load_yaml`: no tags, no duplicate keys), so a missing or
+(:func:`tvcaero.settings.configfile.load_yaml`: no tags, no duplicate keys), so a missing or
 non-numeric value is a :class:`~tvcaero.errors.ConfigError` naming the file, line and key.
 
 The optional ``tvc`` block describes the thrust-vector control (gimbal limit, rate limit,
 actuator time constant, gimbal point from the nose tip, controller sample rate); its values are
-strings with units, converted to SI by :func:`tvcaero.units.to_si` like the config's.
+strings with units, converted to SI by :func:`tvcaero.settings.units.to_si` like the config's.
 """
 
 from __future__ import annotations
@@ -20,9 +20,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from ..configfile import load_yaml
-from ..errors import ConfigError
-from ..units import to_si
+from tvcaero.errors import ConfigError
+from tvcaero.settings.configfile import load_yaml
+from tvcaero.settings.units import to_si
 
 
 @dataclass(frozen=True)
@@ -61,7 +61,7 @@ class Tvc:
     sample_rate: float  # Hz, the controller's
 
 
-#: The ``tvc`` keys and their physical kinds (tvcaero.units).
+#: The ``tvc`` keys and their physical kinds (tvcaero.settings.units).
 TVC_KEYS = {
     "gimbal_limit": "angle",
     "rate_limit": "angular_velocity",

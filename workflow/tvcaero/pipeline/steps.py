@@ -1,0 +1,376 @@
+"""The pipeline's steps as plain functions: each Snakemake script is one call to one of these.
+
+Every step takes its inputs, outputs and settings as arguments (so a test or a user can call
+it without Snakemake), writes its outputs atomically, and reports bad input as a
+:class:`~tvcaero.errors.TvcaeroError` naming the file; :func:`tvcaero.logs.run_logged` runs a
+step with the rule's log file and turns such an error into one clear line and a failed job.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import time
+from collections.abc import Iterator, Mapping, Sequence
+from contextlib import contextmanager
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+from tvcaero.errors import ReductionError, TvcaeroError
+from tvcaero.files import dumps_json, sha256, write_atomic
+from tvcaero.settings.params import to_plain
+
+if TYPE_CHECKING:
+    import pandas as pd
+
+    from tvcaero.cases.caserecord import CaseRecord
+    from tvcaero.fit.comparison import Comparison
+    from tvcaero.fit.fitting import FitResult
+    from tvcaero.model.evaluator import AeroModel
+    from tvcaero.settings.config import FitSettings, ProductSettings, ReductionSettings
+
+log = logging.getLogger("tvcaero")
+
+
+def reduce_cases_step(
+    cases: dict[str, dict],
+    output: str,
+    histories: str,
+    *,
+    settings: ReductionSettings,
+    cache: str,
+) -> tuple[list[CaseRecord], dict[str, dict[str, dict]]]:
+    """Reduce every case and write the records, sorted by case, to `output`
+    (:func:`tvcaero.cases.caserecord.write_records`) and the report-file histories of those that
+    have them to `histories` (:func:`tvcaero.cases.caserecord.write_histories`); the records and
+    the histories (case → quantity → window statistics with the history).
+
+    `cases` maps each case to its ``file`` (as the manifest names it), ``exports`` (its files)
+    and ``state``. A case whose exports, state and settings are unchanged since it was last
+    reduced is read back from `cache` (a :class:`~tvcaero.cases.cache.RecordCache` keyed by their
+    SHA-256), so one changed export costs one reduction, not one per case. Every failing case
+    is reported, not only the first.
+
+    The cache holds only what the exports' content determines (a record without its ``case``
+    and ``file``, and its histories); each record's ``case`` and ``file`` are those of the
+    manifest now.
+    """
+    from tvcaero.cases.cache import RecordCache
+    from tvcaero.cases.caserecord import CaseRecord, write_histories, write_records
+
+    store = RecordCache(cache)
+    records, case_histories, problems, keys, reduced = [], {}, [], [], 0
+    plain_settings = to_plain(settings)
+    for case, entry in sorted(cases.items()):
+        key = _cache_key(entry, plain_settings)
+        keys.append(key)
+        content = store.get(key)
+        if content is None:
+            try:
+                record, stats = reduce_case_record(
+                    entry["exports"],
+                    case=case,
+                    file=entry["file"],
+                    state=entry["state"],
+                    settings=settings,
+                )
+            except TvcaeroError as e:
+                problems.append(str(e))
+                continue
+            named = record.to_json()
+            rest = {k: v for k, v in named.items() if k not in ("case", "file")}
+            content = dumps_json({"record": rest, "histories": stats}, compact=True).rstrip("\n")
+            store.put(key, content)
+            reduced += 1
+        cached = json.loads(content)
+        names = {"case": case, "file": entry["file"]}
+        records.append(CaseRecord.from_json({**cached["record"], **names}))
+        if cached["histories"]:
+            case_histories[case] = cached["histories"]
+    store.keep_only(keys)  # entries of cases no longer as they were
+    if problems:
+        listed = "\n".join(f"  - {p}" for p in problems)
+        raise TvcaeroError(f"{len(problems)} of {len(cases)} cases cannot be reduced:\n{listed}")
+    log.info(
+        "%d cases: %d reduced, %d unchanged (from %s)",
+        len(cases),
+        reduced,
+        len(cases) - reduced,
+        cache,
+    )
+    write_records(output, records)
+    write_histories(histories, case_histories)
+    for record in records:  # in the log, which a failed fit leaves (unlike `output`)
+        loads = record.loads
+        log.info(
+            "%s (alpha %g deg, Mach %g): CL=%.6g CD=%.6g CM=%.6g",
+            record.file,
+            record.state.alpha_deg,
+            record.state.mach,
+            loads.CL,
+            loads.CD,
+            loads.CM,
+        )
+    return records, case_histories
+
+
+#: The layout of a cache entry, in the cache key: raised when it changes (2: the field
+#: ``reconstructed``; 3: the record and its histories apart), so that no cached entry of an
+#: older layout is used.
+_RECORD_LAYOUT = 3
+
+
+def _cache_key(entry: dict, settings: Any) -> str:
+    """SHA-256 of everything a case's record is derived from: its exports' paths within the
+    case (from their common folder, so moving a case keeps its key, but renaming an OpenFOAM
+    time directory, which is a restart's start time, does not) and bytes, its state, the
+    settings (their plain form, :func:`tvcaero.settings.params.to_plain`), the tvcaero version and
+    the record layout."""
+    import hashlib
+    import os
+
+    from tvcaero.version import version
+
+    exports = sorted(entry["exports"])
+    common = os.path.commonpath([os.path.dirname(os.path.abspath(p)) for p in exports])
+    files = [
+        (Path(os.path.relpath(os.path.abspath(p), common)).as_posix(), sha256(p)) for p in exports
+    ]
+    content = json.dumps(
+        [files, entry["state"], settings, version(), _RECORD_LAYOUT], sort_keys=True
+    )
+    return hashlib.sha256(content.encode()).hexdigest()
+
+
+def reduce_case_record(
+    exports: Sequence[str], *, case: str, file: str, state: dict, settings: ReductionSettings
+) -> tuple[CaseRecord, dict[str, dict]]:
+    """One case's record (loads, coefficients, convergence verdict and window statistics) from
+    its exports (Forces reports, transcripts, report files): its files read
+    (:func:`tvcaero.cases.readers.read_case`), reduced (:func:`tvcaero.cases.reduce.reduce_case`);
+    and the window statistics with their histories
+    (:func:`tvcaero.cases.caserecord.histories_of`)."""
+    import dataclasses
+
+    from tvcaero.cases.caserecord import CaseRecord, WindowSummary, histories_of
+    from tvcaero.cases.convergence import converged
+    from tvcaero.cases.readers import read_case
+    from tvcaero.cases.reduce import FlightState, reduce_case
+
+    loads = read_case(exports, settings, case)
+    flight = FlightState(**state)
+    try:
+        result = reduce_case(loads, flight, frame=settings.frame, reference=settings.reference)
+    except ReductionError as e:
+        raise ReductionError(f"{', '.join(sorted(exports))}: {e}") from e
+    stats = loads.statistics
+    used = tuple(_within_case(where, exports) for where in result.tables_used)
+    record = CaseRecord(
+        case=case,
+        file=file,
+        sha256=_combined_sha256(exports),
+        state=flight,
+        loads=dataclasses.replace(result, tables_used=used),
+        converged=converged(stats, settings.convergence),
+        convergence={name: WindowSummary.of(s) for name, s in sorted(stats.items())},
+        reconstructed=loads.reconstructed,  # marked as the example's data, not CFD
+    )
+    return record, histories_of(stats)
+
+
+def _within_case(where: str, exports: Sequence[str]) -> str:
+    """A table's ``<export>, line N`` with the export named as in its case (its file name), so
+    that the record depends only on what the cache key covers, not on where the case is."""
+    path, separator, line = where.rpartition(", line ")
+    names = {str(p): Path(p).name for p in exports}
+    return f"{names.get(path, path)}{separator}{line}"
+
+
+def _combined_sha256(exports: Sequence[str]) -> str:
+    """SHA-256 of the one export, or of the sorted (name, SHA-256) list of a case folder's files."""
+    if len(exports) == 1:
+        return sha256(exports[0])
+    import hashlib
+
+    listing = "".join(f"{Path(p).name}\t{sha256(p)}\n" for p in sorted(exports))
+    return hashlib.sha256(listing.encode()).hexdigest()
+
+
+def fit_step(
+    records: Sequence[CaseRecord], outputs: Mapping[str, str], settings: ProductSettings
+) -> tuple[AeroModel, pd.DataFrame, list[Comparison]]:
+    """Fit the configured models (`settings.fit.models`) to every case (`records`, as
+    :func:`reduce_cases_step` returns them), pass them through the quality gates
+    (:mod:`tvcaero.fit.quality`; a failed gate raises before anything is written), compare every
+    candidate model, and write the fit's files to `outputs` (by their names in
+    :data:`tvcaero.products.names.FIT_FILES`; the comparison's two only when given): the
+    coefficients file (validated once, here), the case table, the regression tables and the
+    comparison; the model, the case records as a frame (sorted by Mach, α and case) and the
+    comparison rows, for the products drawn from them."""
+    import pandas as pd
+
+    from tvcaero.fit import quality
+    from tvcaero.fit.document import coefficients_document, quality_block
+    from tvcaero.fit.view import FittedView
+    from tvcaero.model.evaluator import AeroModel
+    from tvcaero.products import tables
+
+    frame = pd.DataFrame([r.to_json() for r in records]).sort_values(
+        ["mach", "alpha_deg", "case"], kind="stable"
+    )
+    fit, reduction = settings.fit, settings.reduction
+    fits = _fit_all(frame, fit)
+    comparison = _compare_all(frame, fits)
+    fits, comparison, selections = _select_all(frame, fits, comparison, fit.min_delta_aicc)
+    errors = {
+        name: quality.case_errors(
+            result.spec, frame["alpha_deg"], frame[name], result.fitted, result.loo
+        )
+        for name, result in fits.items()
+    }
+    verdicts = quality.judge(fits, errors, frame, fit.quality)
+    document = coefficients_document(
+        fits,
+        frame.to_dict("records"),
+        reference=reduction.reference,
+        geometry=settings.geometry,
+        damping=settings.damping,
+        half_domain=reduction.half_domain,
+        convergence=reduction.convergence,
+        model=settings.model,
+        quality=quality_block(fit, verdicts),
+        model_form_percent=fit.model_form_percent,
+    )
+    evaluator = AeroModel(document, "coefficients document")  # checks it against the schema
+    write_atomic(outputs["coefficients"], dumps_json(document))
+    case_table = tables.case_table(frame, errors)
+    write_atomic(outputs["cases"], case_table.to_csv(index=False, lineterminator="\n"))
+    view = FittedView.of(document)
+    write_atomic(outputs["table_csv"], tables.to_csv(view))
+    write_atomic(outputs["table_md"], tables.to_markdown(view))
+    write_atomic(outputs["table_tex"], tables.to_latex(view))
+    if "comparison_csv" in outputs and "comparison_md" in outputs:
+        write_atomic(outputs["comparison_csv"], tables.comparison_csv(comparison))
+        write_atomic(outputs["comparison_md"], tables.comparison_markdown(comparison, selections))
+    return evaluator, frame, comparison
+
+
+def _fit_all(frame: pd.DataFrame, fit: FitSettings) -> dict[str, FitResult]:
+    """Each coefficient's configured model fitted to the cases of `frame`, once the Mach
+    coverage gate has passed (:func:`tvcaero.fit.quality.check_mach_coverage`)."""
+    from tvcaero.aero.models import MODELS, resolve
+    from tvcaero.fit import quality
+    from tvcaero.fit.fitting import fit_coefficient
+
+    chosen = {name: getattr(fit.models, name) for name in MODELS}
+    quality.check_mach_coverage(frame, {n: resolve(n, c) for n, c in chosen.items()})
+    where = (frame["alpha_deg"], frame["mach"])
+    fits = {
+        name: fit_coefficient(name, *where, frame[name], frame["file"], choice)
+        for name, choice in chosen.items()
+    }
+    for result in fits.values():
+        log.info(
+            "%s (%s): %s, MRE %.3f %%", result.name, result.model, result.values, result.mre_percent
+        )
+    return fits
+
+
+def _compare_all(frame: pd.DataFrame, fits: dict[str, FitResult]) -> list[Comparison]:
+    """Every built-in candidate of each coefficient fitted to the same cases
+    (:func:`tvcaero.fit.comparison.compare_models`); a candidate that does not fit is logged."""
+    from tvcaero.fit.comparison import compare_models
+
+    where = (frame["alpha_deg"], frame["mach"])
+    comparison = [
+        row
+        for name, result in fits.items()
+        for row in compare_models(name, *where, frame[name], result, frame["file"])
+    ]
+    for row in comparison:
+        if row.error:
+            log.warning(
+                "model comparison: %s %s did not fit: %s", row.coefficient, row.model, row.error
+            )
+    return comparison
+
+
+def _select_all(frame: pd.DataFrame, fits, comparison, min_delta_aicc: float):
+    """The selection rule (:func:`tvcaero.fit.comparison.select`) for each coefficient: where
+    another candidate wins, it is fitted with its uncertainty and published instead, and its row is
+    marked selected; the fits, the comparison rows and the selections (logged)."""
+    import dataclasses
+
+    from tvcaero.fit.comparison import select
+    from tvcaero.fit.fitting import fit_coefficient
+
+    where = (frame["alpha_deg"], frame["mach"])
+    fits, rows, selections = dict(fits), list(comparison), []
+    for name in list(fits):
+        own = [r for r in rows if r.coefficient == name]
+        chosen = select(own, min_delta_aicc)
+        selections.append(chosen)
+        log.info("model selection: %s: %s", name, chosen.reason)
+        if chosen.model == fits[name].model:
+            continue
+        fits[name] = fit_coefficient(name, *where, frame[name], frame["file"], chosen.model)
+        rows = [
+            dataclasses.replace(r, selected=r.model == chosen.model,
+                                fit=fits[name] if r.model == chosen.model else r.fit)
+            if r.coefficient == name
+            else r
+            for r in rows
+        ]  # fmt: skip
+    return fits, rows, selections
+
+
+def products_step(
+    cases: dict[str, dict],
+    style: str,
+    *,
+    records: str,
+    histories: str,
+    cache: str,
+    fit_outputs: Mapping[str, str],
+    figures: str,
+    tables: str,
+    settings: ProductSettings,
+    processes: int = 1,
+) -> None:
+    """Everything built from the `cases`' exports, in one job: the case records
+    (:func:`reduce_cases_step`, written to `records`, their histories to `histories`), the fit
+    and its files (:func:`fit_step`, to `fit_outputs`), then from the fitted model in memory
+    the lookup tables into the folder `tables` and the figures into the folder `figures` (in
+    up to `processes` processes, forked as the step starts: :mod:`tvcaero.products.drawer`). The
+    time of each part goes to the log (read by the benchmarks)."""
+    import pandas  # noqa: F401  (before the drawer is forked, so that it shares the import)
+
+    from tvcaero.products.drawer import figure_drawer
+
+    with figure_drawer(processes) as drawer:  # imports matplotlib while this one reduces, fits
+        with _timed("reduction"):
+            case_records, case_histories = reduce_cases_step(
+                cases, records, histories, settings=settings.reduction, cache=cache
+            )
+        # the fit's imports (lmfit; SciPy also through the lookup tables' AeroModel and its
+        # atmosphere), after the fork and outside the fit's time
+        import lmfit  # noqa: F401
+
+        from tvcaero.fit.view import FittedView
+        from tvcaero.products.lookup import write_tables
+
+        with _timed("fit"):
+            model, frame, comparison = fit_step(case_records, fit_outputs, settings)
+        with _timed("lookup tables"):
+            write_tables(model, settings.tables, tables, Path(fit_outputs["coefficients"]).name)
+        with _timed("figures"):
+            view = FittedView.of(model.document)
+            drawer.draw(view, frame, case_histories, figures, style, comparison)
+
+
+@contextmanager
+def _timed(part: str) -> Iterator[None]:
+    """Log the wall time of the block as ``time of <part>: <seconds> s``."""
+    start = time.perf_counter()
+    yield
+    log.info("time of %s: %.3f s", part, time.perf_counter() - start)

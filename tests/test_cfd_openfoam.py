@@ -23,7 +23,7 @@ import yaml
 
 from conftest import CODE_FILES, ROOT, copy_workflow, snakemake
 from tvcaero.cases.manifest import read_manifest
-from tvcaero.cases.readers import read_case
+from tvcaero.cases.readers.dispatch import read_case
 from tvcaero.cases.readers.openfoam_layouts import parse_foam_file
 from tvcaero.cases.reduce import FlightState, reduce_case
 from tvcaero.settings.config import load_settings

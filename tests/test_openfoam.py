@@ -14,7 +14,8 @@ from hypothesis import strategies as st
 
 from conftest import reduced
 from tvcaero.cases.manifest import read_manifest
-from tvcaero.cases.readers import openfoam, read_case, reader_of
+from tvcaero.cases.readers import openfoam
+from tvcaero.cases.readers.dispatch import read_case, reader_of
 from tvcaero.cases.readers.openfoam_case import join
 from tvcaero.cases.readers.openfoam_layouts import LAYOUTS, parse_foam_file
 from tvcaero.errors import OpenFOAMParseError, ReductionError, TvcaeroError

@@ -12,7 +12,8 @@ import pytest
 import yaml
 
 from conftest import ROOT
-from tvcaero.cases.readers import READERS, fluent_reports, fluent_tables, read_case, reader_of
+from tvcaero.cases.readers import fluent_reports, fluent_tables
+from tvcaero.cases.readers.dispatch import READERS, read_case, reader_of
 from tvcaero.cases.readers.fluent_reports import read_report_file
 from tvcaero.cases.readers.fluent_tables import read_blocks
 from tvcaero.cases.readers.text import decode

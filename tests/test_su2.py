@@ -22,7 +22,8 @@ from hypothesis import strategies as st
 
 from conftest import ROOT, reduced
 from tvcaero.cases.manifest import read_manifest
-from tvcaero.cases.readers import reader_of, su2
+from tvcaero.cases.readers import su2
+from tvcaero.cases.readers.dispatch import reader_of
 from tvcaero.cases.readers.su2_config import parse_config
 from tvcaero.errors import ManifestError, ReductionError, SU2ParseError
 from tvcaero.example.su2 import write_su2_example

@@ -20,6 +20,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from tvcaero.cases import readers
 from tvcaero.errors import ManifestError
 
 if TYPE_CHECKING:
@@ -102,8 +103,8 @@ def read_manifest(
     `default_pressure` [Pa] and `default_temperature` [K] are the config's freestream, which a
     blank field stands for: two rows are the same state when their values, with these filled
     in, are equal. `allow_outside` accepts exports outside the manifest's folder. An SU2
-    history's cfg joins the case's exports (:func:`su2_config_of`; `su2_config` is
-    ``exports.su2.config``). `max_alpha_deg` (config ``fit.max_alpha_deg``) refuses a row with
+    history's cfg joins the case's exports (:func:`tvcaero.cases.readers.companions`; `su2_config`
+    is ``exports.su2.config``). `max_alpha_deg` (config ``fit.max_alpha_deg``) refuses a row with
     a larger |α|.
     """
     path = Path(path)
@@ -195,8 +196,8 @@ def _case(
     _check_export(export, file, folder, outside, path, line)
     relative = Path(os.path.relpath(export, folder)).as_posix()
     exports = _exports(export, file, folder, outside, path, line)
-    cfgs = {su2_config_of(e, su2_config, path, line) for e in exports} - {None, *exports}
-    for cfg in sorted(cfgs):  # type: ignore[type-var]
+    cfgs = readers.companions(exports, su2_config, path, line)
+    for cfg in cfgs:
         _check_export(cfg, str(cfg), folder, outside, path, line)
     return Case(
         id=case_id(relative),
@@ -207,7 +208,7 @@ def _case(
         pressure=optional["pressure_pa"],
         temperature=optional["temperature_k"],
         line=line,
-        exports=tuple(sorted({*exports, *cfgs})),  # type: ignore[arg-type]
+        exports=tuple(sorted({*exports, *cfgs})),
     )
 
 
@@ -276,29 +277,14 @@ def _check_export(
 def _exports(
     export: Path, file: str, folder: Path, outside: bool, path: Path, line: int
 ) -> tuple[Path, ...]:
-    """The row's export, or every non-hidden entry of its folder, each a regular file; for an
-    OpenFOAM case, function object's folder or ``.dat`` file, its force files and dictionaries
-    (:func:`tvcaero.cases.readers.openfoam_case.case_files`)."""
+    """The row's export in a solver's own layout (:func:`tvcaero.cases.readers.row_exports`: an
+    OpenFOAM case folder or force file with its dictionaries), else the export itself, or
+    every non-hidden entry of its folder, each a regular file."""
+    own = readers.row_exports(export, file, path, line)
+    if own is not None:
+        return own
     if not export.is_dir():
-        if export.suffix != ".dat":
-            return (export,)
-        from tvcaero.cases.readers import openfoam_case  # only now: Snakemake parses the Snakefile
-
-        case = openfoam_case.place(export).case
-        return tuple(sorted({export, *openfoam_case.dictionaries(case)})) if case else (export,)
-    from tvcaero.cases.readers import openfoam_case
-
-    found = openfoam_case.case_files(export)
-    if found is not None:
-        if not found:
-            raise ManifestError(
-                f"OpenFOAM case folder {file!r} ({export}) holds no forces or forceCoeffs "
-                ".dat files in postProcessing/<function>/<time>/; run the case with such a "
-                "function object, or remove the row",
-                path,
-                line,
-            )
-        return tuple(found)
+        return (export,)
     members = []
     with os.scandir(export) as entries:
         for entry in entries:
@@ -331,46 +317,6 @@ def _exports(
             line,
         )
     return tuple(sorted(members))
-
-
-#: The start of an SU2 history's header: a double-quoted name, then a comma (FORMATS.md, I).
-_SU2_HEADER = re.compile(rb'\A(?:\xef\xbb\xbf)?\s*"[^"\r\n]+"\s*,')
-
-
-def su2_config_of(export: Path, configured: str | None, manifest: Path, line: int) -> Path | None:
-    """The cfg of `export` if it is an SU2 history (a ``.csv`` whose header starts with a
-    quoted name and a comma), else None. The cfg is `configured` (``exports.su2.config``, a path
-    from the history's folder) if set, else the ``.cfg`` of the history's name beside it, else
-    the one ``.cfg`` beside it. It is an export of the case, so editing it reruns the case."""
-    if export.suffix.lower() != ".csv":
-        return None
-    with export.open("rb") as handle:
-        if not _SU2_HEADER.match(handle.read(256)):
-            return None
-    if configured is not None:
-        cfg = export.parent / configured
-        if not cfg.is_file():
-            raise ManifestError(
-                f"the SU2 history {export} has no config {cfg} (exports.su2.config "
-                f"{configured!r}, from the history's folder); correct exports.su2.config",
-                manifest,
-                line,
-            )
-        return cfg
-    same_name = export.with_suffix(".cfg")
-    if same_name.is_file():
-        return same_name
-    beside = sorted(p for p in export.parent.glob("*.cfg") if not p.name.startswith("."))
-    if len(beside) == 1:
-        return beside[0]
-    found = f"finds {[p.name for p in beside]}" if beside else "finds none"
-    raise ManifestError(
-        f"the SU2 history {export} needs the .cfg of its run beside it, which gives the "
-        f"reference values; looking for one .cfg in {export.parent} {found}: keep the run's cfg "
-        "there, or name it with exports.su2.config",
-        manifest,
-        line,
-    )
 
 
 def _file_type(path: Path) -> str:

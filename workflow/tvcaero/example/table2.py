@@ -45,7 +45,7 @@ from pathlib import Path
 import numpy as np
 
 from tvcaero.aero.models import MODELS
-from tvcaero.cases.readers import RECONSTRUCTED_MARK
+from tvcaero.cases.readers.dispatch import RECONSTRUCTED_MARK
 from tvcaero.example.fluent_format import (
     force_title,
     format_report_file,

@@ -258,8 +258,8 @@ def provenance_block(
 def example_data_block(cases: list[dict[str, Any]]) -> dict[str, Any]:
     """Whether the cases are reconstructed data rather than CFD: the cases whose files start
     with the comment line ``# reconstructed CFD``
-    (:data:`tvcaero.cases.readers.RECONSTRUCTED_MARK`), as the bundled example's do, found by the
-    reader."""
+    (:data:`tvcaero.cases.readers.dispatch.RECONSTRUCTED_MARK`), as the bundled example's do, found
+    by the reader."""
     marked = [c["file"] for c in cases if c.get("reconstructed", False) is True]
     if not marked:
         note = "no input is marked '# reconstructed CFD': the cases are taken as CFD results"

@@ -147,14 +147,14 @@ def reduce_case_record(
 ) -> tuple[CaseRecord, dict[str, dict]]:
     """One case's record (loads, coefficients, convergence verdict and window statistics) from
     its exports (Forces reports, transcripts, report files): its files read
-    (:func:`tvcaero.cases.readers.read_case`), reduced (:func:`tvcaero.cases.reduce.reduce_case`);
-    and the window statistics with their histories
+    (:func:`tvcaero.cases.readers.dispatch.read_case`), reduced
+    (:func:`tvcaero.cases.reduce.reduce_case`); and the window statistics with their histories
     (:func:`tvcaero.cases.caserecord.histories_of`)."""
     import dataclasses
 
     from tvcaero.cases.caserecord import CaseRecord, WindowSummary, histories_of
     from tvcaero.cases.convergence import converged
-    from tvcaero.cases.readers import read_case
+    from tvcaero.cases.readers.dispatch import read_case
     from tvcaero.cases.reduce import FlightState, reduce_case
 
     loads = read_case(exports, settings, case)

@@ -214,7 +214,7 @@ class Settings:
     model: ModelSettings
     fit: FitSettings
     #: ``exports.su2.config``: each SU2 history's cfg, from the history's folder (None: found
-    #: beside it, :func:`tvcaero.cases.manifest.su2_config_of`).
+    #: beside it, :func:`tvcaero.cases.readers.su2_config.config_of`).
     su2_config: str | None = None
     openfoam: OpenFOAMSettings = OpenFOAMSettings()
     #: The rocket's shape (``geometry.body`` and the fins), None without ``geometry.body``.

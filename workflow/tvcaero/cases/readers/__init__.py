@@ -1,120 +1,47 @@
-"""Readers: a case's files, from any CFD source, to one record (:class:`CaseLoads`).
+"""Readers: a case's files, from any CFD source, to one record (:class:`~.record.CaseLoads`).
 
 Each reader is a module with a ``NAME``, a cheap ``recognises(text)`` and
 ``read(files, settings, case)`` that turns the case's files it recognised into loads and
-histories (:mod:`tvcaero.cases.readers.record`). :func:`read_case` picks the reader of each file by
-its content, reads them, and takes the window means of the histories once the convergence
-policy has passed them. The reduction (:mod:`tvcaero.cases.reduce`) reads only the record, so a new
-reader (OpenFOAM, SU2) is a module here, listed in :data:`READERS`, and nothing else changes.
+histories (:mod:`.record`). :func:`.dispatch.read_case` picks the reader of each file by its
+content, reads them, and takes the window means of the histories once the convergence policy
+has passed them. The reduction (:mod:`tvcaero.cases.reduce`) reads only the record, so a new
+solver is a module here, listed in :data:`.dispatch.READERS`, and nothing else changes.
+
+What a solver's export brings with it is known here too, not in the manifest: the manifest
+asks :func:`row_exports` for a row's files in a solver's own layout (an OpenFOAM case folder)
+and :func:`companions` for the files an export needs beside it (an SU2 history's cfg). Both
+import a solver's module only for an export that can be one of its own (by its name: a folder
+or a ``.dat`` file, a ``.csv``), because Snakemake reads the manifest while it parses the
+workflow; this package itself imports nothing.
 """
 
 from __future__ import annotations
 
-import logging
-from collections.abc import Sequence
+from collections.abc import Iterable
 from pathlib import Path
-from types import ModuleType
-from typing import TYPE_CHECKING
-
-from tvcaero.cases.readers import fluent_reports, fluent_tables, openfoam, su2
-from tvcaero.cases.readers.record import CaseLoads, History, Load, Stated
-from tvcaero.cases.readers.text import decode
-from tvcaero.errors import ReductionError
-
-if TYPE_CHECKING:
-    from tvcaero.cases.readers.record import WindowStats
-    from tvcaero.settings.config import ReductionSettings
-
-log = logging.getLogger(__name__)
-
-#: Every reader, in the order they are asked whether they recognise a file.
-READERS: tuple[ModuleType, ...] = (fluent_reports, fluent_tables, openfoam, su2)
-
-#: The first words of the comment line that starts every file of the bundled example
-#: (:mod:`tvcaero.example.table2`): its numbers are reconstructed from the paper's fits, not CFD.
-#: The force-table reader skips any line outside a table; the report-file reader skips ``#`` lines
-#: before the title.
-RECONSTRUCTED_MARK = "# reconstructed CFD"
-
-__all__ = [
-    "READERS",
-    "RECONSTRUCTED_MARK",
-    "CaseLoads",
-    "History",
-    "Load",
-    "Stated",
-    "is_reconstructed",
-    "read_case",
-    "reader_of",
-]
 
 
-def read_case(exports: Sequence[str], settings: ReductionSettings, case: str) -> CaseLoads:
-    """The record of one case from its export files (:func:`reader_of` picks each one's
-    reader), with the histories' window means as loads (:func:`tvcaero.cases.convergence.check`)."""
-    from tvcaero.cases.convergence import check
+def row_exports(export: Path, file: str, manifest: Path, line: int) -> tuple[Path, ...] | None:
+    """The files of the manifest row (`file`, at `line` of `manifest`) whose export is
+    `export`, when it is in a solver's own layout: an OpenFOAM case folder or force file
+    (:func:`.openfoam_case.row_exports`); None for any other export."""
+    if export.is_dir() or export.suffix == ".dat":
+        from tvcaero.cases.readers import openfoam_case
 
-    files: dict[ModuleType, list[tuple[str, str]]] = {reader: [] for reader in READERS}
-    reconstructed = False
-    for path in sorted(exports):
-        text = decode(Path(path).read_bytes(), path)
-        files[reader_of(path, text, settings)].append((path, text))
-        reconstructed |= is_reconstructed(text)
-    loads: list[Load] = []
-    histories: list[History] = []
-    stated: list[Stated] = []
-    for reader in reversed(READERS):  # the tables' loads first, as the reduction sums them
-        readings = reader.read(files[reader], settings, case)
-        loads.extend(readings.loads)
-        histories.extend(readings.histories)
-        stated.extend(readings.stated)
-    statistics = {}
-    if histories:
-        statistics = check(histories, settings.convergence, settings.reference.length)
-        loads.extend(_window_means(histories, statistics))
-    return CaseLoads(tuple(loads), settings.half_domain, statistics, tuple(stated), reconstructed)
+        return openfoam_case.row_exports(export, file, manifest, line)
+    return None
 
 
-def is_reconstructed(text: str) -> bool:
-    """Whether the file `text` starts with the comment line :data:`RECONSTRUCTED_MARK`."""
-    return text.removeprefix("\ufeff").startswith(RECONSTRUCTED_MARK)
+def companions(
+    exports: Iterable[Path], configured: str | None, manifest: Path, line: int
+) -> list[Path]:
+    """The files, sorted, that the row's `exports` need beside them and do not list: an SU2
+    history's cfg (:func:`.su2_config.config_of`; `configured` is ``exports.su2.config``)."""
+    exports = list(exports)
+    histories = [e for e in exports if e.suffix.lower() == ".csv"]
+    if not histories:
+        return []
+    from tvcaero.cases.readers import su2_config
 
-
-def reader_of(path: str, text: str, settings: ReductionSettings) -> ModuleType:
-    """The reader of the file at `path` whose content is `text`: the report-file reader if the
-    name matches ``exports.report_files.pattern``, the OpenFOAM reader if it is a dictionary of
-    an OpenFOAM case, else the first that recognises it."""
-    if fluent_reports.claims(path, settings):
-        return fluent_reports
-    if openfoam.claims(path, settings):  # a case's system/ dictionary, read as data
-        return openfoam
-    reader = next((r for r in READERS if r.recognises(text)), None)
-    if reader is fluent_reports:
-        raise fluent_reports.refuse_unclaimed(path, settings)
-    if reader is None:
-        tried = "; ".join(f"{r.NAME}: {r.LOOKS_FOR}" for r in READERS)
-        raise ReductionError(
-            f"{path}: no reader recognises this file ({tried}). List only the case's force "
-            "and moment exports in the manifest, or write them again from the solver"
-        )
-    return reader
-
-
-def _window_means(histories: list[History], stats: dict[str, WindowStats]) -> list[Load]:
-    """Each history's window mean as a load (by name, so the order is the config's)."""
-    loads = []
-    for history in sorted(histories, key=lambda h: h.name):
-        definition = history.definition
-        direction = definition.direction or definition.wind_axis or definition.axis
-        loads.append(
-            Load(
-                definition.kind,
-                "scalar",
-                (stats[history.name].mean,),
-                direction,  # type: ignore[arg-type]
-                definition.center,
-                history.path,
-                history.line,
-            )
-        )
-    return loads
+    found = {su2_config.config_of(e, configured, manifest, line) for e in histories}
+    return sorted(found - {None, *exports})  # type: ignore[type-var]

@@ -130,7 +130,8 @@ def parse_report_file(text: str, path: str = "<text>") -> ReportFile:
 def _without_comments(body: str) -> tuple[str, int]:
     """`body` (LF line ends) without its leading comment lines, those starting with ``#``, and
     their count. Fluent writes none; the bundled example starts every file with one
-    (:data:`tvcaero.cases.readers.RECONSTRUCTED_MARK`), and a user may note a file's origin so."""
+    (:data:`tvcaero.cases.readers.dispatch.RECONSTRUCTED_MARK`), and a user may note a file's origin
+    so."""
     skipped = 0
     while body.startswith("#"):
         body = body.partition("\n")[2]

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from tvcaero.errors import OpenFOAMParseError
+from tvcaero.errors import ManifestError, OpenFOAMParseError
 
 if TYPE_CHECKING:
     import numpy as np
@@ -177,3 +177,22 @@ def join(files: Sequence[FoamFile]) -> tuple[np.ndarray, dict[str, np.ndarray]]:
 
 def _start_key(item: tuple[float | None, object]) -> float:
     return -float("inf") if item[0] is None else item[0]
+
+
+def row_exports(export: Path, file: str, manifest: Path, line: int) -> tuple[Path, ...] | None:
+    """The files of a manifest row (`file`, at `line` of `manifest`) whose export is an OpenFOAM
+    case folder (its force files and dictionaries, :func:`case_files`) or one of its force
+    files (with the case's dictionaries); None if `export` is neither."""
+    if not export.is_dir():
+        case = place(export).case if export.suffix == ".dat" else None
+        return tuple(sorted({export, *dictionaries(case)})) if case else None
+    found = case_files(export)
+    if found is not None and not found:
+        raise ManifestError(
+            f"OpenFOAM case folder {file!r} ({export}) holds no forces or forceCoeffs "
+            ".dat files in postProcessing/<function>/<time>/; run the case with such a "
+            "function object, or remove the row",
+            manifest,
+            line,
+        )
+    return None if found is None else tuple(found)

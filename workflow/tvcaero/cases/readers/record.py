@@ -125,7 +125,7 @@ class CaseLoads:
     """One case's loads from all its files (what the reduction takes): `loads`, whether they
     are of a half model cut at the symmetry plane (`half_domain`), and the window statistics
     of each history by name (empty without histories); `reconstructed`: a file is marked as
-    reconstructed data, not CFD (:data:`tvcaero.cases.readers.RECONSTRUCTED_MARK`)."""
+    reconstructed data, not CFD (:data:`tvcaero.cases.readers.dispatch.RECONSTRUCTED_MARK`)."""
 
     loads: tuple[Load, ...]
     half_domain: bool

@@ -19,8 +19,9 @@ from __future__ import annotations
 import math
 import re
 from dataclasses import dataclass
+from pathlib import Path
 
-from tvcaero.errors import SU2ParseError
+from tvcaero.errors import ManifestError, SU2ParseError
 
 #: SU2's default of each option read here (CConfig.cpp), None where tvcaero requires it.
 DEFAULTS: dict[str, float | None] = {
@@ -149,3 +150,43 @@ def looks_like_config(text: str) -> bool:
             return False
         found = True
     return found
+
+
+#: The start of an SU2 history's header: a double-quoted name, then a comma (FORMATS.md, I).
+_SU2_HEADER = re.compile(rb'\A(?:\xef\xbb\xbf)?\s*"[^"\r\n]+"\s*,')
+
+
+def config_of(export: Path, configured: str | None, manifest: Path, line: int) -> Path | None:
+    """The cfg of `export` if it is an SU2 history (a ``.csv`` whose header starts with a
+    quoted name and a comma), else None. The cfg is `configured` (``exports.su2.config``, a path
+    from the history's folder) if set, else the ``.cfg`` of the history's name beside it, else
+    the one ``.cfg`` beside it. It is an export of the case, so editing it reruns the case."""
+    if export.suffix.lower() != ".csv":
+        return None
+    with export.open("rb") as handle:
+        if not _SU2_HEADER.match(handle.read(256)):
+            return None
+    if configured is not None:
+        cfg = export.parent / configured
+        if not cfg.is_file():
+            raise ManifestError(
+                f"the SU2 history {export} has no config {cfg} (exports.su2.config "
+                f"{configured!r}, from the history's folder); correct exports.su2.config",
+                manifest,
+                line,
+            )
+        return cfg
+    same_name = export.with_suffix(".cfg")
+    if same_name.is_file():
+        return same_name
+    beside = sorted(p for p in export.parent.glob("*.cfg") if not p.name.startswith("."))
+    if len(beside) == 1:
+        return beside[0]
+    found = f"finds {[p.name for p in beside]}" if beside else "finds none"
+    raise ManifestError(
+        f"the SU2 history {export} needs the .cfg of its run beside it, which gives the "
+        f"reference values; looking for one .cfg in {export.parent} {found}: keep the run's cfg "
+        "there, or name it with exports.su2.config",
+        manifest,
+        line,
+    )

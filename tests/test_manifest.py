@@ -389,3 +389,17 @@ def test_workflow_passes_defaults_and_allow_outside_to_the_manifest(tmp_path):
     assert "line 20: file '../copy.frp' is outside the manifest's folder" in result.stderr
     result = snakemake(directory, "-n", "--configfile", "outside.yaml")
     assert result.returncode == 0, result.stderr[-3000:]
+
+
+def test_reading_a_manifest_of_fluent_exports_imports_no_solver_module():
+    """Snakemake reads the manifest while it parses the workflow: for the bundled example's
+    Fluent reports, only the readers package itself is imported (its solver modules only for
+    an export that can be theirs: an OpenFOAM folder or ``.dat`` file, an SU2 ``.csv``)."""
+    code = (
+        "import sys; from tvcaero.cases.manifest import read_manifest; "
+        f"read_manifest({str(ROOT / 'cfd_exports' / 'cases.csv')!r}); "
+        "print(sorted(m for m in sys.modules if m.startswith('tvcaero.cases.readers')))"
+    )
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.split() == ["['tvcaero.cases.readers']"]

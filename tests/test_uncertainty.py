@@ -23,7 +23,7 @@ import yaml
 from scipy import optimize, stats
 
 from conftest import ROOT
-from tvcaero import figures
+from tvcaero import figures, uncertainty
 from tvcaero.config import Reference, load_settings
 from tvcaero.document import coefficients_document
 from tvcaero.errors import CoefficientsFileError
@@ -35,6 +35,7 @@ from tvcaero.uncertainty import (
     BOOTSTRAP_SEED,
     ENSEMBLE_SIZE,
     Prediction,
+    boundary_factors,
     evaluate_many,
     refit_many,
 )
@@ -206,15 +207,16 @@ def _variance_ratio(name, values, data):
     return dict(zip(names, np.diag(relative) / (np.diag(inverse) * (r @ r)), strict=True))
 
 
-def _brute_force_end(name, fit, data, p, direction):
+def _brute_force_end(name, fit, data, p, direction, factor=1.0):
     """Where the profile of `p` crosses the threshold going `direction` from the optimum: the
-    F-test's rise scaled by the variance ratio of `p` under relative errors; a grid of 0.25 σ
-    steps to bracket it, brentq inside; the bound if the profile stays below it down to the
-    bound, None if it stays below it for 50 σ."""
+    F-test's rise scaled by the variance ratio of `p` under relative errors (and by `factor`,
+    the bound's); a grid of 0.25 σ steps to bracket it, brentq inside; the bound if the
+    profile stays below it down to the bound, None if it stays below it for 50 σ."""
     # n: the informative cases (α = 0 carries nothing for the odd C_L and C_M)
     n = int(np.count_nonzero(ALPHA)) if name != "CD" else len(data)
     k = len(MODELS[name].parameters)
     rise = _variance_ratio(name, fit.values, data)[p] * stats.f.ppf(0.95, 1, n - k) / (n - k)
+    rise *= factor
     threshold = _sse(name, fit.values, data) * (1 + rise)
     sigma = fit.stderr[p] or 0.2 * abs(fit.values[p])
     low = 0.0 if p == "B" and name != "CD" else -np.inf
@@ -231,21 +233,115 @@ def _brute_force_end(name, fit, data, p, direction):
     return None
 
 
+def _jacobian_typed(model, values, keep):
+    """The Jacobian (informative cases × parameters) of a model typed here, central differences."""
+    names = list(values)
+    columns = []
+    for p in names:
+        h = 1e-6 * max(abs(values[p]), 1e-3)
+        up = model(ALPHA, MACH, **(values | {p: values[p] + h}))[keep]
+        down = model(ALPHA, MACH, **(values | {p: values[p] - h}))[keep]
+        columns.append((up - down) / (2 * h))
+    return np.column_stack(columns)
+
+
+def _cm_factors(fit, data):
+    """C_M's factors of the bound (tvcaero.uncertainty.boundary_factors, checked against a
+    bounded solver below) at B = 0, the lower end of B's interval here, from the Jacobian and
+    the relative scatter computed here."""
+    keep = ALPHA != 0
+    f = paper_cm(ALPHA, MACH, **fit.values)[keep]
+    scatter = math.sqrt(np.sum(((data[keep] - f) / f) ** 2) / (12 - 4))
+    jacobian = _jacobian_typed(paper_cm, fit.values, keep)
+    return dict(zip("ABCD", boundary_factors(jacobian, f, 1, 0.0, scatter), strict=True))
+
+
 @pytest.mark.parametrize("name", ["CL", "CD", "CM"])
 def test_intervals_match_a_brute_force_profile(name):
     """Each end of interval_95 is where the brute-force profile crosses the threshold (to 1e-4
     of the standard error), is the bound where the profile never does, open where it never
-    does within 50 σ."""
+    does within 50 σ. C_M's B interval reaches its bound 0 here, so its A, C, D thresholds are
+    calibrated for it (c·F₀.₉₅(1, n − k)/(n − k) times the bound's factor; 1 for C_L, whose B
+    lies far above 0) and B's lower end is the bound because the profile at 0 lies below the
+    Self–Liang threshold (the rise times F₀.₉₀/F₀.₉₅ of ½χ²₀ + ½χ²₁)."""
     data = noisy(name)
     fit = fit_coefficient(name, ALPHA, MACH, data)
+    factors = _cm_factors(fit, data) if name == "CM" else {}
+    if name == "CM":
+        assert fit.interval_95["B"][0] == 0.0 and factors["A"] > 1.0
+        rise = _variance_ratio(name, fit.values, data)["B"] * stats.f.ppf(0.90, 1, 8) / 8
+        assert _profile(name, fit, data, "B", 0.0) <= _sse(name, fit.values, data) * (1 + rise)
     for p in MODELS[name].parameters:
         sigma = fit.stderr[p] or 0.2 * abs(fit.values[p])
         for end, direction in zip(fit.interval_95[p], (-1, 1), strict=True):
-            expected = _brute_force_end(name, fit, data, p, direction)
+            if name == "CM" and p == "B" and direction < 0:
+                continue  # the bound, checked above
+            expected = _brute_force_end(name, fit, data, p, direction, factors.get(p, 1.0))
             if expected is None:
                 assert end is None, (p, direction, end)
             else:
                 assert end == pytest.approx(expected, abs=1e-4 * sigma), (p, direction)
+
+
+def test_boundary_factors_match_a_bounded_solver(monkeypatch):
+    """The Kármán–Tsien C_M at its published fit (B = 0, typed here), linearised: per draw of
+    relative errors (the code's seeded draws, 1,000 of them here), the likelihood ratio of A,
+    C, D at the truth with B ≥ 0 solved by scipy's lsq_linear (bounded least squares) and
+    without the bound by lstsq; the factor is the ratio of their 95 % quantiles (at least 1).
+    Also with B's truth 1.5 standard errors above the bound (the bound is then B ≥ −1.5 se in
+    the deviations). A and D, correlated 0.95 with B, get about 1.6 and 1.5; none is below 1."""
+    monkeypatch.setattr(uncertainty, "BOUNDARY_DRAWS", 1000)
+    keep = ALPHA != 0
+    truth = {"A": 0.074622, "B": 0.0, "C": 0.00030, "D": 0.028514}
+    f = kt_cm(ALPHA, MACH, **truth)[keep]
+    jacobian = _jacobian_typed(kt_cm, truth, keep)
+    scatter = 0.0095
+    errors = np.random.default_rng(uncertainty.BOUNDARY_SEED).standard_normal((1000, 12))
+    errors *= scatter * f
+    inverse = np.linalg.inv(jacobian.T @ jacobian)
+    se_b = math.sqrt(
+        (inverse @ jacobian.T @ np.diag((scatter * f) ** 2) @ jacobian @ inverse)[1, 1]
+    )
+
+    def sse(x, y, lower):
+        if lower is None:
+            solution = np.linalg.lstsq(x, y, rcond=None)[0]
+        else:
+            solution = optimize.lsq_linear(x, y, bounds=(lower, np.inf), tol=1e-14).x
+        return float(np.sum((y - x @ solution) ** 2))
+
+    for lowest in (0.0, 1.5 * se_b):
+        factors = boundary_factors(jacobian, f, 1, lowest, scatter)
+        assert factors[1] == 1.0 and np.all(factors >= 1.0)
+        for j, p in ((0, "A"), (2, "C"), (3, "D")):
+            rest = [i for i in range(4) if i != j]
+            bounded, plain = [], []
+            for e in errors:
+                low_all = np.array([-np.inf, -lowest, -np.inf, -np.inf])
+                bounded.append(sse(jacobian[:, rest], e, low_all[rest]) / sse(jacobian, e, low_all))
+                plain.append(sse(jacobian[:, rest], e, None) / sse(jacobian, e, None))
+            expected = np.quantile(np.array(bounded) - 1, 0.95) / np.quantile(
+                np.array(plain) - 1, 0.95
+            )
+            assert factors[j] == pytest.approx(max(expected, 1.0), rel=1e-6), (p, lowest)
+        if lowest == 0.0:
+            assert factors[0] > 1.4 and factors[3] > 1.3
+
+
+def test_bound_factor_is_the_mixture_at_the_bound_and_one_far_from_it():
+    """At δ = 0 the factor is F₀.₉₀(1, ν)/F₀.₉₅(1, ν) (the ½χ²₀ + ½χ²₁ of Self & Liang 1987 on
+    Student-t errors), 1 from δ = t₀.₉₇₅(ν) on; between, the 95 % quantile of the ratio
+    (z² for z ≥ −δ, else −δ² − 2δz, z Student-t) simulated here over c₀, to 0.01."""
+    nu = 8
+    c0 = stats.f.ppf(0.95, 1, nu)
+    assert uncertainty._bound_factor(0.0, nu) == pytest.approx(stats.f.ppf(0.90, 1, nu) / c0)
+    assert uncertainty._bound_factor(math.sqrt(c0), nu) == 1.0
+    assert uncertainty._bound_factor(3.0, nu) == 1.0
+    z = stats.t(nu).rvs(size=1_000_000, random_state=np.random.default_rng(5))
+    for delta in (0.5, 1.0, 1.5):
+        ratio = np.where(z >= -delta, z**2, -(delta**2) - 2 * delta * z)
+        expected = np.quantile(ratio, 0.95) / c0
+        assert uncertainty._bound_factor(delta, nu) == pytest.approx(expected, abs=0.01), delta
 
 
 def _valley_data() -> np.ndarray:

@@ -44,6 +44,7 @@ the exact solver, on the example's C_M one refit at a time: lmfit ``leastsq`` 6.
 
 from __future__ import annotations
 
+import functools
 import logging
 import math
 from collections.abc import Mapping
@@ -176,8 +177,12 @@ def profile_intervals(spec, independent, data, values, bounds, steps):
     ratio = variance_ratio(spec, independent, data, best, high, held)
     rise = stats.f.ppf(CONFIDENCE, 1, nfree) / nfree
     if projection.applies(spec):
-        limits = float(residual @ residual) * (1.0 + ratio * rise)
-        out, closed = exact_profile_intervals(spec, independent, data, values, bounds, limits)
+        base = float(residual @ residual)
+        limits = base * (1.0 + ratio * rise)
+        near = None
+        if spec.denominator is not None:
+            limits, near = _boundary_limits(spec, independent, data, values, bounds, ratio, limits)
+        out, closed = exact_profile_intervals(spec, independent, data, values, bounds, limits, near)
         return out, closed, projection.Convergence(0, 0, 0.0)
     threshold = float(residual @ residual) * (1.0 + np.repeat(ratio, 2) * rise)  # per ray
     scale = np.array([steps.get(p) or max(0.2 * abs(values[p]), 1e-3) for p in names])
@@ -279,7 +284,139 @@ def _sandwich_ratio(jacobian, fitted) -> np.ndarray | None:
     return np.diag(sandwich) / np.diag(inverse)
 
 
-def exact_profile_intervals(spec, independent, data, values, bounds, thresholds):
+def _boundary_limits(spec, independent, data, values, bounds, ratio, limits):
+    """The thresholds `limits` of a built-in candidate's profiles, calibrated for the bound
+    B ≥ 0 of its denominator parameter, which the F-test does not know (docs/uncertainty.md).
+    With z₀ = √((S(B = 0) − S₀)/(c_B·S₀/(n − k))) the signed root of B's profile at the bound
+    (how many standard errors B̂ is above it; k all the parameters) and c₀ = F₀.₉₅(1, n − k):
+
+    - a linear parameter's rise is c·c₀/(n − k) times its factor of :func:`boundary_factors`
+      at B δ = max(z₀ − √c₀, 0) standard errors above the bound (the lower end of B's own
+      interval, the least favourable B the data allow: 0 where that interval reaches it);
+    - B's threshold on its side towards the bound is S₀ + (T_B − S₀)·r²/c₀, r the signed root
+      at which r² = c₀·κ(z₀ − r) (:func:`_bound_factor` κ: the test of a B that lies z₀ − r
+      standard errors above the bound); the whole side where z₀² ≤ c₀·κ(0).
+
+    The thresholds and B's threshold towards its bound (None where it is the bound, B̂ = 0).
+    Unchanged where there is no error estimate or JᵀJ is singular (Eq 6 at B = B_MAX)."""
+    from scipy import optimize, stats
+
+    names = spec.parameters
+    b = names.index(spec.denominator)
+    best = np.array([values[p] for p in names], float)
+    high = np.array([bounds[p][1] for p in names])
+    nu = data.size - len(names)
+    fitted = evaluate_many(spec, independent, best[None, :])[0]
+    if nu < 1 or not (fitted != 0).all():
+        return limits, None
+    jacobian = _jacobian(spec, independent, best[None, :], fitted[None, :], high)[0].T
+    scale = np.linalg.norm(jacobian, axis=0)
+    if not np.all(scale > 0) or np.linalg.cond(jacobian / scale) > 1e7:
+        return limits, None  # JᵀJ singular (condition above 1e14)
+    residual = data - fitted
+    base = float(residual @ residual)
+    scatter = math.sqrt(float(np.sum((residual / fitted) ** 2)) / nu)
+    c0 = stats.f.ppf(CONFIDENCE, 1, nu)
+    unit = ratio[b] * base / nu  # S rises by this per squared standard error of B
+    bound = projection.conditional(spec, independent, data, [1.0])[1][0]
+    z0 = math.sqrt(max(bound - base, 0.0) / unit)
+    inverse = np.linalg.inv((jacobian / scale).T @ (jacobian / scale)) / np.outer(scale, scale)
+    deviation = math.sqrt(unit * inverse[b, b])  # B̂'s standard error under relative errors
+    lowest = max(z0 - math.sqrt(c0), 0.0) * deviation
+    factors = boundary_factors(jacobian, fitted, b, lowest, scatter)
+    limits = np.where(factors == 1.0, limits, base * (1.0 + ratio * c0 / nu * factors))
+    if values[spec.denominator] <= bounds[spec.denominator][0]:
+        return limits, None  # B̂ = 0: its side towards the bound is the bound
+    rise = float(limits[b]) - base
+    if _bound_factor(z0 - math.sqrt(c0), nu) == 1.0:
+        return limits, None  # B's standard end lies far enough from the bound: unchanged
+    if z0**2 <= c0 * float(_bound_factor(0.0, nu)):
+        return limits, max(base + rise * float(_bound_factor(0.0, nu)), bound)
+    root = optimize.brentq(lambda r: r**2 - c0 * float(_bound_factor(z0 - r, nu)), 0.0, z0)
+    return limits, base + rise * root**2 / c0
+
+
+#: Draws of the linearised model of :func:`boundary_factors` (a fixed seed: the same inputs give
+#: the same intervals).
+BOUNDARY_DRAWS, BOUNDARY_SEED = 20_000, 1987
+
+
+def boundary_factors(jacobian, fitted, b, lowest, scatter) -> np.ndarray:
+    """Per parameter, how much the bound B ≥ 0 (B column `b` of the `jacobian`, cases ×
+    parameters, at the optimum) raises the 95 % quantile of its likelihood ratio: in the
+    linearised model at the optimum with its B at `lowest` and errors of relative standard
+    deviation `scatter` (Var y = σ²f², f `fitted`; :data:`BOUNDARY_DRAWS` draws), the 95 %
+    quantile of R = S(θ_p true)/S(θ̂) − 1 with B ≥ 0 over that without the bound (the least
+    squares with one inequality in closed form: the unconstrained solve, and where it has
+    B < 0, the solve with B at 0). Near a bound the ratio's null distribution is not the
+    F-test's (Self & Liang, JASA 82, 1987, 605–610): a parameter correlated with B has a
+    heavier one (the Kármán–Tsien C_M's A and D, truth B = 0: about 1.6 times), a 1 where no
+    draw reaches the bound; B's own is 1 (:func:`_bound_factor` calibrates it)."""
+    k = jacobian.shape[1]
+    scale = np.linalg.norm(jacobian, axis=0)
+    columns = jacobian / scale
+    errors = np.random.default_rng(BOUNDARY_SEED).standard_normal((BOUNDARY_DRAWS, fitted.size))
+    errors *= scatter * fitted
+    at_bound = errors + lowest * jacobian[:, b]  # the data less B's column at B = 0
+
+    def sse(keep, bounded):
+        x = columns[:, keep]
+        u = errors @ np.linalg.pinv(x).T
+        r = errors - u @ x.T
+        out = np.einsum("dn,dn->d", r, r)
+        if not bounded:
+            return out
+        rest = [j for j in keep if j != b]
+        x = columns[:, rest]
+        r = at_bound - (at_bound @ np.linalg.pinv(x).T) @ x.T
+        below = u[:, keep.index(b)] * (1.0 / scale[b]) < -lowest
+        return np.where(below, np.einsum("dn,dn->d", r, r), out)
+
+    factors = np.ones(k)
+    every = list(range(k))
+    free, bounded = sse(every, False), sse(every, True)
+    for p in range(k):
+        if p == b:
+            continue
+        keep = [j for j in every if j != p]
+        plain = sse(keep, False) / free - 1.0
+        ratio = sse(keep, True) / bounded - 1.0
+        if np.any(ratio != plain):
+            factors[p] = np.quantile(ratio, CONFIDENCE) / np.quantile(plain, CONFIDENCE)
+    return np.maximum(factors, 1.0)
+
+
+def _bound_factor(delta, nu: int):
+    """The 95 % quantile of the likelihood ratio of a parameter δ standard errors above its
+    bound (held at its true value, the estimate kept ≥ the bound) over the unbounded one, on
+    Student-t errors of `nu` degrees of freedom: with z = (θ̂ − θ)/se the ratio is z² where
+    z ≥ −δ, else −δ² − 2δz, so its quantile c solves P(z > √c) + P(z < −(c + δ²)/(2δ)) =
+    0.05 for δ < √c₀ (c₀ the unbounded one, F₀.₉₅(1, ν)); 1 beyond. At δ = 0 it is the
+    ½χ²₀ + ½χ²₁ mixture of a parameter at its bound (Self & Liang 1987, their case 1; here
+    F₀.₉₀(1, ν)/F₀.₉₅(1, ν)). Interpolated from a table of 65 values of δ."""
+    table = _bound_factor_table(nu)
+    return np.interp(np.asarray(delta, float), table[0], table[1])
+
+
+@functools.cache
+def _bound_factor_table(nu: int) -> np.ndarray:
+    from scipy import optimize, stats
+
+    t = stats.t(nu)
+    c0 = t.ppf(1 - (1 - CONFIDENCE) / 2) ** 2
+    deltas = np.linspace(0.0, math.sqrt(c0), 65)
+    factors = []
+    for delta in deltas:
+
+        def tail(c, delta=delta):
+            far = t.cdf(-(c + delta**2) / (2 * delta)) if delta > 0 else 0.0
+            return t.sf(math.sqrt(c)) + far - (1 - CONFIDENCE)
+
+        factors.append(optimize.brentq(tail, 1e-9, c0) / c0 if delta < math.sqrt(c0) else 1.0)
+    return np.array([deltas, factors])
+
+
+def exact_profile_intervals(spec, independent, data, values, bounds, thresholds, near=None):
     """The 95 % profile intervals of a built-in candidate, exactly (variable projection): with
     its denominator parameter at B = 1/t − 1 the model is linear in the others, so B's profile
     is the conditional sum of squares S(t), and a linear parameter θ's profile is
@@ -295,7 +432,8 @@ def exact_profile_intervals(spec, independent, data, values, bounds, thresholds)
     on as B → ∞, A and D of Eq 6), else its value (C of Eq 6 tends to a limit), and in both
     cases not closed; an end at B = 0 is that bound. A model without a denominator is linear:
     θ̂ ± √((T − S)·V). The intervals and, per parameter, whether both ends are crossings
-    inside the bounds (closed)."""
+    inside the bounds (closed). `near` (:func:`_boundary_limits`), if given, is the threshold of
+    the denominator parameter on its side towards its bound B = 0."""
     names, linear = spec.parameters, spec.linear
     out, closed = {}, {}
     if spec.denominator is None:
@@ -305,13 +443,12 @@ def exact_profile_intervals(spec, independent, data, values, bounds, thresholds)
             out[p] = (float(coefficients[0, j] - width), float(coefficients[0, j] + width))
             closed[p] = True
         return out, closed
-    problem = (spec, independent, data)
-    t_best = float(projection.t_of(values[spec.denominator]))
-    grid = np.unique(np.append(projection.PROFILE_GRID, t_best))
-    sse = projection.conditional(*problem, grid)[1]
+    problem, t_best, grid, sse = _b_profile(spec, independent, data, values)
     for p, limit in zip(names, thresholds, strict=True):
         (t_low, crossed_low), (t_high, crossed_high) = _t_set(problem, grid, sse, t_best, limit)
         if p == spec.denominator:  # B = 1/t − 1 falls with t
+            if near is not None:  # the side towards B = 0 (t = 1) at its own threshold
+                t_high, crossed_high = _t_set(problem, grid, sse, t_best, near)[1]
             upper = float(projection.b_of(t_low)) if crossed_low else None
             lower = float(projection.b_of(t_high)) if crossed_high else bounds[p][0]
             out[p], closed[p] = (lower, upper), crossed_low and crossed_high
@@ -325,6 +462,15 @@ def exact_profile_intervals(spec, independent, data, values, bounds, thresholds)
         out[p] = tuple(None if moving else value for value, _, moving in ends)
         closed[p] = not any(beyond for _, beyond, _ in ends)
     return out, closed
+
+
+def _b_profile(spec, independent, data, values):
+    """B's profile on the search grid: (the problem, t at the optimum, the grid of t = 1/(1 + B)
+    with it, the conditional sums of squares S(t) there)."""
+    problem = (spec, independent, data)
+    t_best = float(projection.t_of(values[spec.denominator]))
+    grid = np.unique(np.append(projection.PROFILE_GRID, t_best))
+    return problem, t_best, grid, projection.conditional(*problem, grid)[1]
 
 
 def _t_set(problem, grid, sse, t_best, limit):

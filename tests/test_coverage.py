@@ -61,7 +61,7 @@ SIGMA = {name: mre / 100 * math.sqrt(math.pi / 2) for name, mre in TABLE2_MRE_PE
 SEED = 21
 SIMULATIONS = 500
 #: The simulations of C_L and both C_M re-run in CI (all of them with
-#: TVCAERO_COVERAGE_SIMULATIONS=500): each costs about 0.5 (C_L) and 1.8 (each C_M) CPU seconds
+#: TVCAERO_COVERAGE_SIMULATIONS=500): each costs about 0.5 (C_L) and 2 (each C_M) CPU seconds
 #: (the file's cpu_seconds_per_simulation), so the full 500 of the three take about 35 CPU
 #: minutes.
 CHECKED = int(os.environ.get("TVCAERO_COVERAGE_SIMULATIONS", "20"))
@@ -202,37 +202,11 @@ def test_the_summary_is_that_of_the_runs(recorded, name):
     assert summary(block["runs"], name) == block["summary"]
 
 
-#: What the method does not yet cover to 95 % within the tolerance, measured in the file and
-#: explained in docs/uncertainty.md: strict, so a fix that makes one pass must take it out.
-OFF_95 = {
-    **{
-        ("CM_karman_tsien", p): "the published Karman-Tsien C_M, its truth at the bound B = 0 "
-        "(half the fits end there): A and D cover about 90 %, also in the fits that end inside "
-        "(the likelihood ratio of A and D at the truth is heavier than the scaled F; its 95 % "
-        "quantile is 1.65 and 1.48 times the threshold's rise); a parametric bootstrap of it at "
-        "the fit, tried on 100 data sets, gave 93 and 90 %"
-        for p in ("A", "D")
-    },
-    ("CM_karman_tsien", "B"): "over-covers (98 %): its truth is the bound B = 0, which every "
-    "interval of a fit ending there (about half) contains; the likelihood ratio of a parameter "
-    "at its bound is a mixture of 0 and chi-square (Self & Liang, JASA 82, 1987, 605-610), "
-    "below the F threshold",
-}
-
-
-def _cases(cases):
-    return [
-        pytest.param(*c, marks=pytest.mark.xfail(strict=True, reason=OFF_95[c]))
-        if c in OFF_95
-        else c
-        for c in cases
-    ]
-
-
-@pytest.mark.parametrize(
-    ("name", "parameter"), _cases([(k, p) for k in KEYS for p in _spec(k).parameters])
-)
+@pytest.mark.parametrize(("name", "parameter"), [(k, p) for k in KEYS for p in _spec(k).parameters])
 def test_95_percent_intervals_cover_95_percent(recorded, name, parameter):
+    """Every parameter's interval_95, the published Kármán–Tsien C_M's among them, whose truth
+    is at the bound B = 0 (its thresholds are calibrated for the bound: docs/uncertainty.md;
+    the F-test's covered its A, B, D 89.0, 98.0, 90.8 %)."""
     block = recorded["coefficients"][name]
     coverage = block["summary"]["intervals"][parameter] / 100
     assert abs(coverage - 0.95) <= tolerance(len(block["runs"])), (name, parameter, coverage)

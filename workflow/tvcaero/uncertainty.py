@@ -16,10 +16,13 @@ unweighted least squares on the coefficients as :mod:`tvcaero.fitting` does it.
   86 % of the time); for a user expression it is searched (:func:`profile_intervals`). An end
   not reached within the parameter's bound is the bound; one the data set no limit to (B → ∞
   reached; for a user expression not within 50 standard errors) is None. n counts the
-  informative cases and k the free parameters (one held at its bound is not). A parameter is
-  *identifiable* when its profile crosses the threshold inside its bounds on both sides,
-  *significant* when its interval excludes 0 (two questions: a small linear term can be
-  identifiable and not significant).
+  informative cases and k the free parameters (one held at its bound is not). Near the bound
+  B ≥ 0 of a built-in candidate the F-test's null distribution is wrong (a parameter correlated
+  with B has a heavier likelihood ratio there, B's own a lighter one: Self & Liang, JASA 82,
+  1987, 605–610), so the thresholds are calibrated for the bound (:func:`_boundary_limits`).
+  A parameter is *identifiable* when its profile crosses the threshold inside its bounds on
+  both sides, *significant* when its interval excludes 0 (two questions: a small linear term
+  can be identifiable and not significant).
 - **Ensemble.** A joint residual bootstrap (model-based resampling with modified residuals,
   Davison & Hinkley, *Bootstrap Methods and their Application*, 1997, Sec. 6.2.3, here with
   the Jacobian at the optimum in place of the design matrix, on the relative scale of the
@@ -69,7 +72,12 @@ INTERVAL_METHOD = (
     "of them for the held one); exact for the built-in candidates (with B fixed the others are "
     "linear: B's profile is the conditional sum of squares, a linear parameter's the union over "
     "B of its conditional intervals); an end at a bound is that bound, null where the data set "
-    "no limit (B -> infinity reached)"
+    "no limit (B -> infinity reached); near the bound B >= 0 (the data allow B within reach of "
+    "0) a linear parameter's rise is c*F(0.95; 1, n - k)/(n - k) (k all the parameters) times "
+    "the ratio of the 95 % quantiles of its likelihood ratio with and without the bound in the "
+    "linearised model at the lowest B of B's interval (at least 1), and B's threshold towards "
+    "0 is that of a parameter delta standard errors above its bound (at the bound the mixture "
+    "of Self & Liang 1987, F(0.90)/F(0.95) of the rise)"
 )
 ENSEMBLE_METHOD = (
     "joint residual bootstrap: each fitted value times 1 + a relative residual (y - f)/f, "
@@ -292,13 +300,19 @@ def _boundary_limits(spec, independent, data, values, bounds, ratio, limits):
 
     - a linear parameter's rise is c·c₀/(n − k) times its factor of :func:`boundary_factors`
       at B δ = max(z₀ − √c₀, 0) standard errors above the bound (the lower end of B's own
-      interval, the least favourable B the data allow: 0 where that interval reaches it);
+      interval: 0 where that interval reaches it), at least 1 (the factor far from the bound):
+      the least favourable B the data allow, if the factor falls as B moves away from the
+      bound (so the interval is a little conservative where the true B lies inside). Where no
+      draw of that simulation reaches the bound the factor is 1 and the threshold unchanged;
     - B's threshold on its side towards the bound is S₀ + (T_B − S₀)·r²/c₀, r the signed root
       at which r² = c₀·κ(z₀ − r) (:func:`_bound_factor` κ: the test of a B that lies z₀ − r
-      standard errors above the bound); the whole side where z₀² ≤ c₀·κ(0).
+      standard errors above the bound, the signed root taken as linear in B); the whole side
+      where z₀² ≤ c₀·κ(0).
 
-    The thresholds and B's threshold towards its bound (None where it is the bound, B̂ = 0).
-    Unchanged where there is no error estimate or JᵀJ is singular (Eq 6 at B = B_MAX)."""
+    The thresholds and B's threshold towards its bound (None: its own T_B, where B's standard
+    end lies t₀.₉₇₅(n − k) or more standard errors above the bound, or B̂ = 0, whose side
+    ends at the bound). Unchanged where there is no error estimate or JᵀJ is singular (Eq 6 at
+    B = B_MAX, whose thresholds tests/test_coverage.py measured as they are)."""
     from scipy import optimize, stats
 
     names = spec.parameters
@@ -443,7 +457,10 @@ def exact_profile_intervals(spec, independent, data, values, bounds, thresholds,
             out[p] = (float(coefficients[0, j] - width), float(coefficients[0, j] + width))
             closed[p] = True
         return out, closed
-    problem, t_best, grid, sse = _b_profile(spec, independent, data, values)
+    problem = (spec, independent, data)
+    t_best = float(projection.t_of(values[spec.denominator]))
+    grid = np.unique(np.append(projection.PROFILE_GRID, t_best))
+    sse = projection.conditional(*problem, grid)[1]
     for p, limit in zip(names, thresholds, strict=True):
         (t_low, crossed_low), (t_high, crossed_high) = _t_set(problem, grid, sse, t_best, limit)
         if p == spec.denominator:  # B = 1/t − 1 falls with t
@@ -462,15 +479,6 @@ def exact_profile_intervals(spec, independent, data, values, bounds, thresholds,
         out[p] = tuple(None if moving else value for value, _, moving in ends)
         closed[p] = not any(beyond for _, beyond, _ in ends)
     return out, closed
-
-
-def _b_profile(spec, independent, data, values):
-    """B's profile on the search grid: (the problem, t at the optimum, the grid of t = 1/(1 + B)
-    with it, the conditional sums of squares S(t) there)."""
-    problem = (spec, independent, data)
-    t_best = float(projection.t_of(values[spec.denominator]))
-    grid = np.unique(np.append(projection.PROFILE_GRID, t_best))
-    return problem, t_best, grid, projection.conditional(*problem, grid)[1]
 
 
 def _t_set(problem, grid, sse, t_best, limit):

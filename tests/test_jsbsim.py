@@ -261,15 +261,15 @@ def test_prediction_draw_is_what_jsbsim_applies(tmp_path, model):
 
 def test_xml_text_is_what_elementtree_writes(model):
     """The export's files are the text ElementTree.write gives with encoding="utf-8" and its
-    XML declaration (the serialisation _xml_text replaces), byte for byte."""
+    XML declaration (the serialisation xml_text replaces), byte for byte."""
     import io
     from xml.etree.ElementTree import ElementTree
 
-    from tvcaero.export.jsbsim import _xml_text, aircraft
+    from tvcaero.export.jsbsim import aircraft, xml_text
     from tvcaero.export.vehicle import read_vehicle
 
     element = aircraft(model, read_vehicle(VEHICLE), "n", "m", "x")
-    text = _xml_text(element)
+    text = xml_text(element)
     buffer = io.BytesIO()
     ElementTree(element).write(buffer, encoding="utf-8", xml_declaration=True)
     assert text == buffer.getvalue().decode("utf-8") + "\n"

@@ -27,6 +27,7 @@ from tvcaero.control.flight import (
     outcome,
     reference_of,
 )
+from tvcaero.control.speed import shared_system
 from tvcaero.errors import ConfigError
 from tvcaero.export.jsbsim import write_root
 from tvcaero.export.vehicle import Vehicle, read_vehicle
@@ -45,7 +46,8 @@ class Plan:
     """What a controlled flight of the vehicle needs: the nominal model, roots without a
     controller (fins only), with the controller and with the vacuum one (no aerodynamics),
     the reference flight, the gain schedules designed for each and their controllers'
-    JSBSim systems (:mod:`.fcs`)."""
+    JSBSim systems (:mod:`.fcs`; the TVC one written once beside the roots and loaded by
+    reference, :func:`.speed.shared_system`: every Monte Carlo flight's root holds it)."""
 
     spec: Vehicle
     model: AeroModel
@@ -90,7 +92,7 @@ def plan(model: AeroModel, spec: Vehicle, directory: str | Path, source: str) ->
         reference=reference,
         gains=gains,
         vacuum_gains=vacuum_gains,
-        controller=_controller(reference, gains, tvc),
+        controller=shared_system(_controller(reference, gains, tvc), root / "controller.xml"),
         vacuum_controller=_controller(reference, vacuum_gains, tvc),
     )
     write_root(model, spec, p.tvc_root, source, controller=p.controller)

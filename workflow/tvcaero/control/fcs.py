@@ -37,6 +37,7 @@ from xml.etree.ElementTree import Element, SubElement
 import numpy as np
 
 from tvcaero.control.design import Gains
+from tvcaero.control.speed import gate
 from tvcaero.export.jsbsim import GIMBAL_COMMANDS
 from tvcaero.export.vehicle import Tvc
 from tvcaero.settings.english_units import M_PER_FT, PA_PER_PSF
@@ -137,14 +138,12 @@ def controller_system(
         _table(t, time, arm_values, RELATIVE_TOLERANCE * float(np.abs(arm_values).max())),
     )
     peak = float(reference.thrust.max())
+    rows = breakpoints(time, reference.thrust, RELATIVE_TOLERANCE * peak)
+    thrust_times, thrusts = time[rows], reference.thrust[rows]
     active = _function(
         channel,
         "active",
-        op(
-            "gt",
-            _table(t, time, reference.thrust, RELATIVE_TOLERANCE * peak),
-            active_fraction * peak,
-        ),
+        op("gt", _table(t, thrust_times, thrusts), active_fraction * peak),
     )
     phi, theta, psi = (f"attitude/{a}-rad" for a in ("phi", "theta", "psi"))
     d_psi = _function(channel, "delta-psi-rad", op("difference", psi, psi_ref))
@@ -198,6 +197,11 @@ def controller_system(
             op("sum", integrals[axis], step),
             output=integrals[axis],
         )
+    # constant from the reference's last burning row on: between and after rows of thrust 0
+    # the table is 0, so inactive, δ = 0 and the integral advanced by 0
+    burning = np.flatnonzero(thrusts != 0.0)
+    if burning.size and burning[-1] + 1 < len(thrusts):
+        gate(system, channel, "controller", op("ge", t, float(thrust_times[burning[-1] + 1])))
     return system
 
 
@@ -273,6 +277,14 @@ def wind_system(w: Wind) -> Element:
             ),
             output=f"atmosphere/wind-{axis}-fps",
         )
+    # constant from where the profile is held at its ceiling (min(h, ceiling) = ceiling) and
+    # the gust has passed (t − centre ≥ T: the gust's test is false and it is 0 from then on)
+    settled = op(
+        "and",
+        op("ge", op("difference", t, centre), w.gust_half_duration),
+        op("ge", "position/h-agl-ft", WIND_CEILING / M_PER_FT),
+    )
+    gate(system, channel, "wind", settled)
     return system
 
 

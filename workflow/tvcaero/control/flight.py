@@ -28,7 +28,6 @@ from __future__ import annotations
 
 import math
 import os
-from array import array
 from dataclasses import dataclass
 
 import numpy as np
@@ -201,7 +200,7 @@ def fly(setup: Setup) -> Record:
     if on_rail:
         for prop in INTEGRATORS:
             fdm[prop] = HELD
-    values = array("d")
+    values: list[float] = []  # a list: array("d").extend converts each float by PyArg_Parse
     keep = values.extend
     recorded, width = nodes, len(nodes)
     lit, switch = False, None  # switch: the number of full rows before the coast's
@@ -224,7 +223,7 @@ def fly(setup: Setup) -> Record:
             elif lit:
                 switch = len(values) // width
                 recorded, width = coast_nodes, len(coast_nodes)
-    data = np.frombuffer(values)
+    data = np.fromiter(values, np.float64, len(values))
     full = len(order)
     rows = len(data) // full if switch is None else switch
     head = data[: rows * full].reshape(rows, full)

@@ -137,7 +137,7 @@ def write_root(
         root / "engine" / f"{motor}_nozzle.xml": nozzle(),
     }
     for path, element in files.items():
-        write_atomic(path, _xml_text(element))
+        write_atomic(path, xml_text(element))
     return name
 
 
@@ -145,7 +145,7 @@ def write_root(
 XML_DECLARATION = "<?xml version='1.0' encoding='utf-8'?>\n"
 
 
-def _xml_text(element: Element) -> str:
+def xml_text(element: Element) -> str:
     """`element` indented, after the XML declaration ElementTree writes for UTF-8 (serialised
     to a str at once: a third faster than through an encoding writer, the same text)."""
     indent(element, space="  ")

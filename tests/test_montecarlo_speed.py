@@ -78,7 +78,7 @@ def test_gated_channels_hold_what_they_would_compute(devices, tmp_path, monkeypa
     constants it would compute)."""
     rows = _rows(devices.model)
     gated = [_flown(devices, row, drawn) for row, drawn in rows]
-    monkeypatch.setattr(fcs, "gate", lambda *args: None)  # the plan's and the wind's
+    monkeypatch.setattr(fcs, "gate", lambda *args, **kwargs: None)  # the plan's and the wind's
     ungated = _plan(tmp_path)
     for (record, gates), (row, drawn) in zip(gated, rows, strict=True):
         assert gates == {"wind": 0.0, "controller": 0.0}

@@ -201,7 +201,8 @@ def controller_system(
     # the table is 0, so inactive, δ = 0 and the integral advanced by 0
     burning = np.flatnonzero(thrusts != 0.0)
     if burning.size and burning[-1] + 1 < len(thrusts):
-        gate(system, channel, "controller", op("ge", t, float(thrust_times[burning[-1] + 1])))
+        settled = op("ge", t, float(thrust_times[burning[-1] + 1]))
+        gate(system, channel, "controller", settled, lasting=True)
     return system
 
 

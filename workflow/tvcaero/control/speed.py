@@ -7,11 +7,13 @@
   inputs are in the region where its outputs are constants (`settled`, an expression on the
   inputs) both now and at the channel's last execution (recorded by a last component of the
   channel, from the same inputs its outputs used): the held outputs are then those constants,
-  the values the channel would compute. The wind above the shear's ceiling after the gust
-  (:func:`tvcaero.control.fcs.wind_system`) and the controller once the reference thrust is 0
-  for good (:func:`tvcaero.control.fcs.controller_system`) are gated: they run about a third
-  of a flight's steps. Premise test: ``tests/test_montecarlo_speed.py`` flies gated and
-  ungated systems and requires the same records, bit for bit.
+  the values the channel would compute. Where the inputs only grow (the time), the channel
+  stops itself after its first settled execution, with no gate channel. Gated: the wind
+  above the shear's ceiling after the gust (:func:`tvcaero.control.fcs.wind_system`) and the
+  controller once the reference thrust is 0 for good
+  (:func:`tvcaero.control.fcs.controller_system`): they run about a third of a flight's
+  steps. Premise test: ``tests/test_montecarlo_speed.py`` flies gated and ungated systems and
+  requires the same records, bit for bit.
 - :func:`shared_system`: a ``<system>`` every flight of a run loads, written once to a file
   and referenced by ``<system file="…">`` (an absolute path: ``FGModelLoader::Open`` reads it
   as it would read the element inline), so a flight's root does not serialise it again (the
@@ -29,25 +31,34 @@ from tvcaero.files import write_atomic
 GATES = "fcs/tvcaero/gates"
 
 
-def gate(system: Element, channel: Element, name: str, settled) -> None:
+def gate(system: Element, channel: Element, name: str, settled, lasting: bool = False) -> None:
     """Run `channel` (a channel of `system`) only while its outputs can still change:
     `settled` builds (``tvcaero.control.fcs.op``) the expression that is 1 when the channel's
-    inputs are where its outputs are constants (module docstring)."""
+    inputs are where its outputs are constants (module docstring). `lasting`: once settled,
+    settled for good (its inputs only grow, as the time does), so no gate channel: the
+    channel's last component stops it after its first settled execution."""
     run, last = f"{GATES}/{name}-run", f"{GATES}/{name}-settled"
-    gate_channel = Element("channel", name=f"{name} gate")
-    component = SubElement(gate_channel, "fcs_function", name=f"{run}-next")
-    both = SubElement(SubElement(SubElement(component, "function"), "not"), "and")
-    SubElement(both, "property").text = last  # first: while 0, `settled` is not evaluated
-    settled(both)
-    SubElement(component, "output").text = run
-    system.insert(list(system).index(channel), gate_channel)
-    for prop, value in ((last, "0.0"), (run, "1.0")):
+    declared = [(run, "1.0")]
+    if lasting:
+        component = SubElement(channel, "fcs_function", name=f"{run}-next")
+        settled(SubElement(SubElement(component, "function"), "not"))
+        SubElement(component, "output").text = run
+    else:
+        gate_channel = Element("channel", name=f"{name} gate")
+        component = SubElement(gate_channel, "fcs_function", name=f"{run}-next")
+        both = SubElement(SubElement(SubElement(component, "function"), "not"), "and")
+        SubElement(both, "property").text = last  # first: while 0, `settled` is not evaluated
+        settled(both)
+        SubElement(component, "output").text = run
+        system.insert(list(system).index(channel), gate_channel)
+        component = SubElement(channel, "fcs_function", name=f"{last}-next")
+        settled(SubElement(component, "function"))
+        SubElement(component, "output").text = last
+        declared.append((last, "0.0"))
+    for prop, value in declared:
         declaration = Element("property", value=value)
         declaration.text = prop
         system.insert(0, declaration)
-    component = SubElement(channel, "fcs_function", name=f"{last}-next")
-    settled(SubElement(component, "function"))
-    SubElement(component, "output").text = last
     channel.set("execute", run)
 
 

@@ -1,13 +1,15 @@
 # tvcaero: CFD exports -> fitted aerodynamic coefficient models.
 #
 #   cfd_exports/ (the exports of every case, listed in cases.csv)
-#     -> build/cases.json, build/fits/, build/figures/, build/tables/
-#                                  products: the loads and C_L, C_D, C_M of every case (a case
-#                                  whose inputs did not change comes from build/cache/), the
-#                                  models, regression and lookup tables, figures
+#     -> build/cases.json          reduce: the loads and C_L, C_D, C_M of every case (a case
+#                                  whose inputs did not change comes from build/cache/)
+#     -> build/fits/               fit: the models, the case table, the model comparison
+#     -> build/fits/, build/tables/, build/figures/
+#                                  tables, lookup_tables, figures, convergence_figure
 #     -> fits/                     publish: swapped in whole (tvcaero.publish) only once every
 #                                  step has succeeded, so a failed or killed run leaves the
 #                                  last good results untouched
+# (workflow/rules/products.smk: run: rules, in threads of this process under the profile)
 from snakemake.utils import min_version
 
 min_version("9.20")
@@ -35,9 +37,11 @@ rule all:
 
 
 # Before the jobs of a real run (not a dry run): save the unit cache, drop the case cache if the
-# reduction was forced (prepare_caches in workflow/rules/common.smk), write the CFD's set-up.
+# reduction was forced (prepare_caches in workflow/rules/common.smk), start the figure pool
+# (prepare_figure_pool), write the CFD's set-up.
 onstart:
     prepare_caches()
+    prepare_figure_pool()
     if SETTINGS.cfd is not None:
         write_setup(CFD_SETUP_FILE, CFD_SETUP)  # what the OpenFOAM jobs read (rules/cfd.smk)
 
@@ -46,15 +50,23 @@ onstart:
 # timer); the run is over here, so release it (tvcaero.snakemake_timer), and leave the
 # process's objects to its exit (tvcaero.exitgc: its shutdown then skips collecting them).
 onsuccess:
+    stop_figure_pool()
     release_exit_timer(workflow.scheduler)
     leave_objects_to_exit()
 
 
 onerror:
+    stop_figure_pool()
     release_exit_timer(workflow.scheduler)
-    # the next run runs every step again, so the same bad input fails again (the figures
-    # folder, a directory() output, is removed with its files); not when only TVC jobs
-    # failed (a killed Monte Carlo keeps the coefficients, so its finished chunks are kept)
+    # the next run runs every step again, so the same bad input fails again; not when only
+    # TVC jobs failed (a killed Monte Carlo keeps the coefficients, so its finished chunks
+    # are kept)
     if failed_rules(log) - TVC_RULES:
-        forget_publish([*rules.products.output, *rules.publish.output])
+        forget_publish(
+            [
+                path
+                for rule in (rules.reduce, *PRODUCT_RULES, rules.convergence_figure, rules.publish)
+                for path in rule.output
+            ]
+        )
     print_failure(log)  # tvcaero's message of each failed job, as the last lines

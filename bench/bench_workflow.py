@@ -31,7 +31,6 @@ import csv
 import dataclasses
 import itertools
 import os
-import re
 import shutil
 import subprocess
 import sys
@@ -53,14 +52,19 @@ _MEASURE = (
 )
 
 
-def run(command: list[str], cwd: Path) -> tuple[float, int, float]:
+def run(
+    command: list[str], cwd: Path, env: dict[str, str] | None = None
+) -> tuple[float, int, float]:
     """Wall time [s] of one command, the peak memory [MB] of its largest process and the CPU
     time [s] (user + system) of all its processes, measured in a fresh wrapper process so that
-    earlier runs do not count. The CPU time depends less on other load than the wall time."""
+    earlier runs do not count (in the environment `env`, else this one's). The CPU time
+    depends less on other load than the wall time; it leaves out a process the command does
+    not wait for (the figure pool's forkserver, tvcaero.drawer)."""
     start = time.perf_counter()
     result = subprocess.run(
         [sys.executable, "-c", _MEASURE, *command],
         cwd=cwd,
+        env=env,
         check=True,
         capture_output=True,
         text=True,
@@ -88,19 +92,21 @@ def floor(directory: Path) -> tuple[float, float]:
     return elapsed, cpu
 
 
-def from_nothing(directory: Path) -> tuple[float, float]:
+def from_nothing(directory: Path, env: dict[str, str] | None = None) -> tuple[float, float]:
     """Wall and CPU time [s] of a cold run of `directory` with no results, build files or
-    Snakemake state left."""
+    Snakemake state left (in the environment `env`, else this one's)."""
     for name in ("fits", "build", ".snakemake"):
         shutil.rmtree(directory / name, ignore_errors=True)
-    elapsed, _, cpu = run([sys.executable, "-m", "snakemake", "--cores", "2", "--quiet"], directory)
+    command = [sys.executable, "-m", "snakemake", "--cores", "2", "--quiet"]
+    elapsed, _, cpu = run(command, directory, env)
     return elapsed, cpu
 
 
-def copy_workflow(target: Path) -> Path:
+def copy_workflow(target: Path, root: Path = ROOT) -> Path:
+    """A copy of the workflow of the checkout `root` in `target`."""
     target.mkdir(parents=True)
     for name in WORKFLOW:
-        source = ROOT / name
+        source = root / name
         if source.is_dir():
             shutil.copytree(source, target / name)
         else:
@@ -108,23 +114,34 @@ def copy_workflow(target: Path) -> Path:
     return target
 
 
+#: The step rules (workflow/rules/products.smk) by the name of their part of the run.
+STEPS = {
+    "parsing and reduction": "reduce",
+    "fit": "fit",
+    "regression tables": "tables",
+    "lookup tables": "lookup_tables",
+    "figures": "figures",
+    "convergence figure": "convergence_figure",
+}
+
+
 def step_times(directory: Path) -> dict[str, float]:
-    """Seconds of each part of the products job in the last run (parsing and reduction, fit,
-    lookup tables, figures: from its log) and of the rest of that job, its start and imports
-    (from the rule's ``benchmark:`` file)."""
-    log = (directory / "build" / "logs" / "products.log").read_text()
-    times = {
-        "parsing and reduction" if part == "reduction" else part: float(seconds)
-        for part, seconds in re.findall(r"time of ([\w ]+): ([\d.]+) s", log)
-    }
-    with (directory / "build" / "benchmarks" / "products.tsv").open() as handle:
-        products = float(next(csv.DictReader(handle, delimiter="\t"))["s"])
-    times["imports and start of the products job"] = products - sum(times.values())
+    """Seconds of each step's job in the last run, from its rule's ``benchmark:`` file (the
+    jobs run in threads of the Snakemake process, so a step's time includes the imports it is
+    the first to make, and the tables, lookup tables and figures overlap); a step the run did
+    not run (the convergence figure without histories) is left out."""
+    times = {}
+    for part, rule in STEPS.items():
+        path = directory / "build" / "benchmarks" / f"{rule}.tsv"
+        if path.is_file():
+            with path.open() as handle:
+                times[part] = float(next(csv.DictReader(handle, delimiter="\t"))["s"])
     return times
 
 
-#: The parts of the products job that are its work, not the imports the floor counts.
-WORK = ("parsing and reduction", "fit", "lookup tables", "figures")
+#: The parts of the run that are its work, not the imports the floor counts (with the steps'
+#: own imports: see step_times).
+WORK = tuple(STEPS)
 
 
 def split_text(times: dict[str, float], total: float) -> str:
@@ -199,10 +216,10 @@ def example_runs(scratch: Path, repeats: int = 5) -> dict:
     )
     total, times = min(splits)
     print(f"  fastest cold run from nothing, split: {split_text(times, total)}")
-    work = sum(times[part] for part in WORK)
+    work = sum(times.get(part, 0.0) for part in WORK)
     print(
-        f"  its work (reduction, fit, lookup tables, figures) {work:.2f} s: the floor plus that "
-        f"work alone is {(best['floor'] + work) / best['floor']:.2f}x the floor"
+        f"  its work (reduction, fit, tables, lookup tables, figures) {work:.2f} s: the floor "
+        f"plus that work alone is {(best['floor'] + work) / best['floor']:.2f}x the floor"
     )
     print(
         f"forced rerun (--forceall, every case reduced again) {cold:.2f} s; without "
@@ -279,6 +296,42 @@ def sweep_runs(scratch: Path, sizes: list[int], form: str = "force tables") -> l
     return results
 
 
+def against(scratch: Path, other: Path, repeats: int) -> dict:
+    """Cold runs from nothing of this checkout's workflow and of the checkout `other` (another
+    branch), alternating, each importing its own tvcaero (``PYTHONPATH``), so that both see the
+    same machine load: the shortest and the median wall time of each [s], printed with their
+    ratio (this checkout's to the other's)."""
+    import statistics
+
+    runs: dict[str, list[float]] = {"this": [], "other": []}
+    trees = {"this": ROOT, "other": other.resolve()}
+    directories = {
+        name: copy_workflow(scratch / f"against-{name}", root) for name, root in trees.items()
+    }
+    environments = {
+        name: {**os.environ, "PYTHONPATH": str(root / "workflow")} for name, root in trees.items()
+    }
+    for name in runs:  # warm caches (imports, font cache)
+        from_nothing(directories[name], environments[name])
+    for repeat in range(repeats):
+        order = list(runs) if repeat % 2 == 0 else list(runs)[::-1]
+        for name in order:
+            runs[name].append(from_nothing(directories[name], environments[name])[0])
+    best = {name: min(times) for name, times in runs.items()}
+    median = {name: statistics.median(times) for name, times in runs.items()}
+    print(
+        f"cold run from nothing, {repeats} alternating runs each: this checkout "
+        f"{best['this']:.2f} s (median {median['this']:.2f}), {other} {best['other']:.2f} s "
+        f"(median {median['other']:.2f}): ratio {best['this'] / best['other']:.3f} "
+        f"(median {median['this'] / median['other']:.3f})"
+    )
+    print(
+        "  every run [s]: "
+        + "; ".join(f"{n} " + " ".join(f"{t:.2f}" for t in ts) for n, ts in runs.items())
+    )
+    return {"runs": runs, "best": best, "median": median, "other": str(other)}
+
+
 def compile_package() -> None:
     """Write tvcaero's bytecode (its ``__pycache__``) before anything is measured, as a Python
     does on the package's first import and as pip did for the floor's libraries when it
@@ -313,7 +366,7 @@ def record(recorder: Recorder, example: dict, sweeps: dict[str, list[dict]]) -> 
     time of the fastest cold run from nothing goes)."""
     best, split = example["best"], example["split"]
     floor_, cold = best["floor"], best["cold"]
-    work = sum(split["parts"][part] for part in WORK)
+    work = sum(split["parts"].get(part, 0.0) for part in WORK)
     rows = [
         [
             "cold run from nothing (no `fits/`, `build/`, `.snakemake/`)",
@@ -331,7 +384,7 @@ def record(recorder: Recorder, example: dict, sweeps: dict[str, list[dict]]) -> 
             "",
         ],
         [
-            "the floor plus the products job's work alone (reduction, fits, lookup tables, "
+            "the floor plus the steps' work alone (reduction, fits, tables, lookup tables, "
             "figures)",
             f"{floor_ + work:.2f} s",
             f"floor {floor_:.2f} s",
@@ -452,7 +505,20 @@ def main(argv: list[str] | None = None) -> None:
         default=5,
         help="interleaved runs of the example, the fastest of which counts (default 5)",
     )
+    parser.add_argument(
+        "--against",
+        type=Path,
+        help="only compare the cold run from nothing with that of another checkout (a branch)",
+    )
     args = parser.parse_args(argv)
+    if args.against is not None:
+        import compileall
+
+        compile_package()
+        compileall.compile_dir(args.against / "workflow" / "tvcaero", quiet=1)
+        with tempfile.TemporaryDirectory() as scratch:
+            against(Path(scratch), args.against, args.repeats)
+        return
     recorder = Recorder(
         "bench_workflow",
         sys.argv[1:] if argv is None else argv,

@@ -186,8 +186,8 @@ def _run(directory: Path, *args: str):
 
 
 def _summary(directory: Path) -> str:
-    """The reduction's summary line in the products job's log."""
-    log = (directory / "build" / "logs" / "products.log").read_text()
+    """The reduction's summary line in the reduce job's log."""
+    log = (directory / "build" / "logs" / "reduce.log").read_text()
     return re.search(r"\d+ cases: \d+ reduced, .*", log).group(0)
 
 
@@ -207,15 +207,15 @@ def test_hand_edited_entry_is_never_published(run_copy, forced):
         _run(run_copy)
     assert _published(run_copy)[CASE]["CL"] == before[CASE]["CL"]
     assert float(before[CASE]["CL"]) == pytest.approx(0.46888, abs=5e-6)
-    log = (run_copy / "build" / "logs" / "products.log").read_text()
+    log = (run_copy / "build" / "logs" / "reduce.log").read_text()
     if forced:
         assert _summary(run_copy).startswith("18 cases: 18 reduced, 0 unchanged")
     else:
         assert f"{entry.relative_to(run_copy)}: cache entry fails its SHA-256 check" in log
 
 
-def test_forcerun_of_the_products_reduces_every_case(run_copy):
-    _run(run_copy, "--forcerun", "products")
+def test_forcerun_of_the_reduction_reduces_every_case(run_copy):
+    _run(run_copy, "--forcerun", "reduce")
     assert _summary(run_copy).startswith("18 cases: 18 reduced, 0 unchanged")
 
 

@@ -441,7 +441,7 @@ def test_slurm_dry_run_lists_the_mesh_and_one_solve_per_case(tmp_path):
     assert (
         stats["cfd_mesh"] == "3" and stats["cfd_solve"] == "24" and stats["cfd_grid_solve"] == "3"
     )
-    assert stats["products"] == "1"
+    assert stats["reduce"] == stats["fit"] == stats["figures"] == "1"
     solves = result.stdout.split("rule cfd_solve:")[1:]
     assert len(solves) == 24
     assert all("runtime=60" in job and "mem_mb=2000" in job for job in solves)

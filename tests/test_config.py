@@ -348,7 +348,7 @@ def test_equal_area_in_other_units_runs_nothing_and_another_area_reruns(run_copy
     assert "Nothing to be done" in result.stdout + result.stderr, result.stdout[-3000:]
     _edit_config(directory, "area: 72 inch^2", "area: 0.6 ft^2")
     result = snakemake(directory, "--dry-run")
-    assert re.search(r"rule products:", result.stdout), result.stdout[-3000:]
+    assert re.search(r"checkpoint reduce:", result.stdout), result.stdout[-3000:]
 
 
 def test_config_override_on_the_command_line_is_read(run_copy):

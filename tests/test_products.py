@@ -1,31 +1,27 @@
-"""The products job reads what it is handed: the case records go in memory from the reduction to
-the fit, and the fitted model and the records to the tables, lookup tables and figures; the
-coefficients document is validated once."""
+"""The steps the rules of workflow/rules/products.smk call, called in turn as plain functions:
+each reads its inputs from the files the step before it wrote, and together they write the
+run's intermediate files and every product byte for byte; the fit validates the coefficients
+document once and the products downstream of it read only the files their rules declare."""
 
 from __future__ import annotations
 
 import json
 from pathlib import Path
 
-import pandas as pd
-
 from conftest import ROOT
-from tvcaero import document, model
+from tvcaero import document, model, steps
 from tvcaero.config import load_settings
 from tvcaero.configfile import read_config
 from tvcaero.files import package_data
 from tvcaero.manifest import case_entries, read_manifest
-from tvcaero.outputs import FIT_FILES, TABLE_FILES
-from tvcaero.steps import products_step
+from tvcaero.outputs import FIGURE_FORMATS, FIGURES, FIT_FILES, REGRESSION_TABLE_FILES, TABLE_FILES
 
 
-def test_products_validate_once_read_nothing_back_and_equal_the_run(
-    finished_run, tmp_path, monkeypatch
-):
-    """From the run's exports (with an empty case cache), products_step writes the run's case
-    records and every product of that run byte for byte, validates the document once (it did
-    three times: after the fit, in the lookup tables' AeroModel, in the figures) and reads
-    neither the case records, the coefficients file nor cases.csv back."""
+def test_the_steps_in_turn_write_the_runs_files(finished_run, tmp_path, monkeypatch):
+    """From the run's exports (with an empty case cache): reduce, fit, tables, lookup tables and
+    figures write the run's records, histories, leave-one-out errors and products; the fit
+    validates its document once, and the products after it each once at most (only the
+    lookup tables' AeroModel does), reading what their rules declare."""
     validations = []
 
     def counted(*args, **kwargs):
@@ -36,38 +32,49 @@ def test_products_validate_once_read_nothing_back_and_equal_the_run(
     manifest = read_manifest(
         finished_run / settings.manifest, max_alpha_deg=settings.fit.max_alpha_deg
     )
-    cases = case_entries(manifest, settings.freestream)
     validate = document.validate_coefficients
     monkeypatch.setattr(model, "validate_coefficients", counted)
     monkeypatch.setattr(document, "validate_coefficients", counted)
-    monkeypatch.setattr(pd, "read_csv", lambda *a, **k: (_ for _ in ()).throw(AssertionError(a)))
-    monkeypatch.setattr(document, "load_json", lambda *a: (_ for _ in ()).throw(AssertionError(a)))
-    monkeypatch.setattr(json, "load", lambda *a: (_ for _ in ()).throw(AssertionError(a)))
-    products_step(
-        cases,
-        str(package_data("tvcaero.mplstyle")),
-        records=str(tmp_path / "cases.json"),
-        histories=str(tmp_path / "histories.json"),
-        cache=str(tmp_path / "cache"),
-        fit_outputs={key: str(tmp_path / name) for key, name in FIT_FILES.items()},
-        figures=str(tmp_path / "figures"),
-        tables=str(tmp_path / "tables"),
-        settings=settings.products,
-        processes=2,
+    build, fits = tmp_path / "build", tmp_path / "build" / "fits"
+    fits.mkdir(parents=True)
+    records, histories, loo = (str(build / n) for n in ("cases.json", "histories.json", "loo.json"))
+    steps.reduce_cases_step(
+        case_entries(manifest, settings.freestream),
+        records,
+        histories,
+        settings=settings.products.reduction,
+        cache=str(build / "cache"),
     )
-    records = (finished_run / "build" / "cases.json").read_bytes()
-    assert (tmp_path / "cases.json").read_bytes() == records
+    fit_files = {key: str(fits / name) for key, name in FIT_FILES.items()}
+    steps.fit_files_step(records, fit_files, loo, settings=settings.products)
     assert len(validations) == 1
+    coefficients = fit_files["coefficients"]
+    tables = {key: str(fits / name) for key, name in REGRESSION_TABLE_FILES.items()}
+    steps.tables_step(coefficients, tables)
+    steps.lookup_tables_step(coefficients, settings.products.tables, str(build / "tables"))
+    assert len(validations) == 2
+    style = str(package_data("tvcaero.mplstyle"))
+    steps.figures_step(coefficients, records, loo, style, str(build / "figures"), processes=2)
+
+    run = finished_run / "build"
+    for name in ("cases.json", "histories.json", "loo_errors.json"):
+        mine = build / ("loo.json" if name == "loo_errors.json" else name)
+        assert mine.read_bytes() == (run / name).read_bytes(), name
+    assert (build / "histories.json").read_text() == "{}\n"  # no histories here
     published = finished_run / "fits"
-    names = [*FIT_FILES.values(), *(f"tables/{t}" for t in TABLE_FILES)]
-    names += [p.relative_to(published).as_posix() for p in (published / "figures").iterdir()]
+    figures = [f"figures/{n}.{e}" for n in FIGURES if n != "convergence" for e in FIGURE_FORMATS]
+    names = [*FIT_FILES.values(), *REGRESSION_TABLE_FILES.values(), *figures]
+    names += [f"tables/{t}" for t in TABLE_FILES]
     for name in names:
-        assert (tmp_path / name).read_bytes() == (published / name).read_bytes(), name
-    produced = {p.relative_to(tmp_path).as_posix() for p in tmp_path.rglob("*") if p.is_file()}
-    assert produced - {p for p in produced if p.startswith("cache/")} == {
-        *names,
+        assert (build / "fits" / name if "/" not in name else build / name).read_bytes() == (
+            published / name
+        ).read_bytes(), name
+    produced = {p.relative_to(build).as_posix() for p in build.rglob("*") if p.is_file()}
+    assert {p for p in produced if not p.startswith("cache/")} == {
+        *(f"fits/{n}" for n in names if "/" not in n),
+        *(n for n in names if "/" in n),
         "cases.json",
         "histories.json",
+        "loo.json",
     }
-    assert not any(Path(n).stem == "convergence" for n in names)  # no histories here
-    assert (tmp_path / "histories.json").read_text() == "{}\n"
+    assert sorted(json.loads(Path(loo).read_text())) == ["CD", "CL", "CM"]

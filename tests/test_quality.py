@@ -218,8 +218,8 @@ def test_outlier_stops_the_run_naming_it_and_warn_publishes_it_flagged(run_copy)
     assert "Nothing was published" in stderr
     assert "raise fit.quality.max_mre_percent or set fit.quality.on_failure: warn" in stderr
     # the log the message points to is left, with the outlier's 10x value among every case's
-    assert "build/logs/products.log lists every case's values" in stderr
-    log = (directory / "build/logs/products.log").read_text()
+    assert "build/logs/reduce.log lists every case's values" in stderr
+    log = (directory / "build/logs/reduce.log").read_text()
     assert len(re.findall(r"\(alpha \S+ deg, Mach \S+\): CL=", log)) == 18
     logged = re.search(rf"{re.escape(OUTLIER)} \(alpha 2.5 deg, Mach 0.4\): CL=(\S+) ", log)
     assert float(logged[1]) == pytest.approx(10 * committed["CL"], rel=1e-4)
@@ -246,7 +246,7 @@ def test_outlier_stops_the_run_naming_it_and_warn_publishes_it_flagged(run_copy)
     result = snakemake(directory, "--configfile", "warn.yaml")
     assert result.returncode == 0, result.stderr[-3000:]
     assert "Published all the same" in result.stderr
-    assert "Published all the same" in (directory / "build/logs/products.log").read_text()
+    assert "Published all the same" in (directory / "build/logs/fit.log").read_text()
     quality = json.loads((directory / "fits/coefficients.json").read_text())["quality"]
     assert quality["passed"] is False and quality["on_failure"] == "warn"
     cases = pd.read_csv(directory / "fits/cases.csv").set_index("case")

@@ -105,7 +105,7 @@ def test_the_record_of_a_report_file_case_is_its_window_means(tmp_path):
 
 @pytest.mark.parametrize("report_files", [False, True])
 def test_reduction_settings_cross_the_params_boundary_unchanged(report_files):
-    """What products.smk passes (`to_plain`) and products.py rebuilds (`from_plain`) is the
+    """What products.smk passes (`to_plain`) and its reduce rule rebuilds (`from_plain`) is the
     settings themselves, for the table and the report-file configs."""
     settings = (_report_file_settings() if report_files else load_settings(SHIPPED)).reduction
     plain = to_plain(settings)

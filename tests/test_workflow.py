@@ -33,10 +33,11 @@ from tvcaero.publish import OPTIONAL_FOLDERS
 PRODUCTS = [path for path in committed_files("fits") if path.split("/")[0] not in OPTIONAL_FOLDERS]
 
 
-def _planned_jobs(directory: Path) -> list[str]:
-    """The rule of every job a dry run would execute (the rules have no wildcards)."""
-    output = snakemake(directory, "--dry-run").stdout
-    return sorted(re.findall(r"^(?:local)?rule (\w+):", output, flags=re.MULTILINE))
+def _planned_jobs(directory: Path, *args: str) -> list[str]:
+    """The rule of every job a dry run (with `args`) would execute (the rules have no
+    wildcards)."""
+    output = snakemake(directory, "--dry-run", *args).stdout
+    return sorted(re.findall(r"^(?:local)?(?:rule|checkpoint) (\w+):", output, flags=re.MULTILINE))
 
 
 @pytest.fixture
@@ -235,6 +236,13 @@ def test_nothing_to_do_after_a_run(finished_run):
     assert _planned_jobs(finished_run) == []
 
 
+def test_forced_dry_run_lists_every_step(finished_run):
+    """`snakemake -n --forceall` plans one job per step (workflow/rules/products.smk), so that
+    `--forcerun` and `--until` can name a step; the convergence figure's job is decided by the
+    reduce checkpoint, which a dry run does not run."""
+    assert _planned_jobs(finished_run, "--forceall") == AGGREGATE_JOBS
+
+
 def test_second_run_changes_no_byte(run_copy):
     """Rerunning every step from the same inputs rewrites identical bytes (determinism)."""
     before = _hashes(run_copy)
@@ -243,19 +251,21 @@ def test_second_run_changes_no_byte(run_copy):
     assert _hashes(run_copy) == before
 
 
-AGGREGATE_JOBS = ["all", "products", "publish"]
+#: The jobs after a change of the cases: every step (the reduction reduces only the cases that
+#: changed), then the publish.
+AGGREGATE_JOBS = ["all", "figures", "fit", "lookup_tables", "publish", "reduce", "tables"]
 
 
 def _reduced_cases(directory: Path) -> str:
     """The reduction's summary line: how many cases it reduced and how many it reused."""
     result = snakemake(directory)
     assert result.returncode == 0, result.stderr[-3000:]
-    log = (directory / "build/logs/products.log").read_text()
+    log = (directory / "build/logs/reduce.log").read_text()
     return re.search(r"\d+ cases: \d+ reduced, \d+ unchanged", log).group(0)
 
 
 def test_changed_export_reruns_only_its_chain(run_copy):
-    """Editing one export reruns the products job, which reduces only that case (the others
+    """Editing one export reruns the steps, the reduction reducing only that case (the others
     come from its cache), and the publish step."""
     directory = run_copy
     export = directory / "cfd_exports" / "alpha2.5_mach0.4.frp"
@@ -508,9 +518,9 @@ def test_slurm_profile_builds_the_dag(tmp_path):
     result = snakemake(directory, "--profile", "profiles/slurm", "--dry-run")
     assert result.returncode == 0, result.stderr[-3000:]
     output = result.stdout + result.stderr
-    for rule in ("products", "publish"):
+    for rule in ("reduce", "fit", "tables", "lookup_tables", "figures", "publish"):
         assert re.search(rf"^{rule}\s+1$", output, flags=re.M), rule
-    assert "mem_mb=2009" in output  # the products job's memory: 2000 MB + 18 exports / 2
+    assert "mem_mb=2009" in output  # the reduce job's memory: 2000 MB + 18 exports / 2
 
 
 def test_reduction_cache_keeps_only_current_cases(run_copy):

@@ -11,8 +11,17 @@ try:
     from tvcaero.units import UnitCache
     from tvcaero.snakemake_timer import release_exit_timer
     from tvcaero.exitgc import leave_objects_to_exit
+    from tvcaero.drawer import stop_pool as stop_figure_pool
     from tvcaero.outputs import FIT_FILES, TABLE_FILES
-    from tvcaero.params import to_plain
+    from tvcaero.params import from_plain, to_plain
+    from tvcaero.steps import (
+        convergence_figure_step,
+        figures_step,
+        fit_files_step,
+        lookup_tables_step,
+        reduce_cases_step,
+        tables_step,
+    )
 except ModuleNotFoundError as missing:
     raise WorkflowError(
         "the tvcaero package is not installed in this Python; run 'pip install -e .' in the "
@@ -52,7 +61,7 @@ with stop_on_bad_input():  # a bad config or manifest: its message, last, no tra
         CASES = {case.id: case for case in manifest_cases(CFD_SETUP)}
 
 
-# Each case's manifest entry, its files and its state: what the products job reduces.
+# Each case's manifest entry, its files and its state: what the reduce job reduces.
 CASE_PARAMS = case_entries(CASES.values(), SETTINGS.freestream)
 
 
@@ -64,11 +73,11 @@ REPORT_ITEMS = {
 }
 
 
-def fit_outputs(folder):
-    """The products rule's output of each fit file (tvcaero.outputs.FIT_FILES) in `folder`, the
-    report's items marked as such."""
+def fit_outputs(folder, files):
+    """The rule's output of each of `files` (tvcaero.outputs.FIT_FILES, REGRESSION_TABLE_FILES:
+    output name -> file name) in `folder`, the report's items marked as such."""
     outputs = {}
-    for name, file in FIT_FILES.items():
+    for name, file in files.items():
         path = f"{folder}/{file}"
         if name in REPORT_ITEMS:
             caption, category = REPORT_ITEMS[name]
@@ -77,9 +86,15 @@ def fit_outputs(folder):
     return outputs
 
 
-def products_memory_mb(wildcards, input):
-    """Memory of the products job for a cluster: a base plus about 0.5 MB per export."""
+def reduce_memory_mb(wildcards, input):
+    """Memory of the reduce job for a cluster: a base plus about 0.5 MB per export."""
     return 2000 + len(input) // 2
+
+
+#: The figures' style file, from the working directory (not the repository with --directory).
+STYLE = os.path.relpath(f"{workflow.basedir}/workflow/tvcaero/data/tvcaero.mplstyle")
+#: Workers of the figure pool (tvcaero.drawer) at most: the figures job's threads.
+FIGURE_PROCESSES = 4
 
 
 ALL_EXPORTS = sorted({path for entry in CASE_PARAMS.values() for path in entry["exports"]})
@@ -91,12 +106,35 @@ CASE_CACHE = "build/cache/cases"  # tvcaero.cache.RecordCache of the reductions
 def prepare_caches():
     """Called by onstart (never in a dry run, and only when jobs are to run): save this parse's
     unit conversions, and drop the case cache when the reduction runs because the user forced
-    it (--forceall, --forcerun products, --force build/cases.json), so that every case is
+    it (--forceall, --forcerun reduce, --force build/cases.json), so that every case is
     reduced again rather than read back."""
     from tvcaero.cache import RecordCache
 
     UNIT_CACHE.save()
     dag = workflow.dag
-    jobs = [job for job in dag.needrun_jobs() if job.rule.name == "products"]
+    jobs = [job for job in dag.needrun_jobs() if job.rule.name == "reduce"]
     if any(dag.reason(job).forced for job in jobs):
         RecordCache(CASE_CACHE).clear()
+
+
+def prepare_figure_pool():
+    """Called by onstart: when figures are to be drawn by jobs in this process (run: jobs under
+    --force-use-threads, profiles/default), start the figure pool now (tvcaero.drawer), so that
+    its workers import matplotlib while the cases are reduced and fitted."""
+    from tvcaero.drawer import start_pool
+
+    drawing = {"figures", "convergence_figure"}
+    if workflow.execution_settings.use_threads and any(
+        job.rule.name in drawing for job in workflow.dag.needrun_jobs()
+    ):
+        start_pool(min(FIGURE_PROCESSES, workflow.resource_settings.cores))
+
+
+def convergence_products(wildcards):
+    """The convergence figure's files when some case has report-file histories (known once the
+    reduce checkpoint has run), else none."""
+    from tvcaero.caserecord import has_histories
+
+    if has_histories(checkpoints.reduce.get().output.histories):
+        return list(rules.convergence_figure.output)
+    return []

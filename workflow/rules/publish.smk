@@ -1,15 +1,24 @@
 from tvcaero.failures import failed_rules, print_failure
 from tvcaero.publish import forget as forget_publish, publish_targets
 
-# Name in fits/ of each product of rule products (build/fits/x -> x, build/tables/x -> tables/x,
-# the folder build/figures -> figures, published as the files it holds: tvcaero.publish); the
-# case records (build/cases.json) and their histories are the fit's and the figures' input,
-# not products.
-PUBLISHED = {
-    str(path).removeprefix("build/fits/").removeprefix("build/"): str(path)
-    for path in rules.products.output
-    if path not in (rules.products.output.records, rules.products.output.histories)
-}
+#: The rules whose outputs are products (workflow/rules/products.smk), published into fits/;
+#: the case records (build/cases.json), their histories and the leave-one-out errors are the
+#: steps' inputs, not products.
+PRODUCT_RULES = (rules.fit, rules.tables, rules.lookup_tables, rules.figures)
+INTERMEDIATE = {rules.fit.output.loo}
+
+
+def fits_name(path):
+    """The name in fits/ of a product: build/fits/x -> x, build/x -> x (build/tables/x ->
+    tables/x, build/figures/x -> figures/x)."""
+    return str(path).removeprefix("build/fits/").removeprefix("build/")
+
+
+#: The products published whatever the data (the convergence figure: convergence_products).
+ALWAYS_PUBLISHED = sorted(
+    (str(path) for rule in PRODUCT_RULES for path in rule.output if path not in INTERMEDIATE),
+    key=fits_name,
+)
 
 
 rule publish:
@@ -20,13 +29,16 @@ rule publish:
     before the job and after a failure."""
     localrule: True
     input:
-        [PUBLISHED[name] for name in sorted(PUBLISHED)],
+        products=ALWAYS_PUBLISHED,
+        # a separate item: only this one waits for the reduce checkpoint (snakemake -n lists
+        # the steps before it)
+        convergence=convergence_products,
     output:
         "build/publish.json",
     log:
         "build/logs/publish.log",
     params:
-        names=sorted(PUBLISHED),
+        names=lambda wildcards, input: [fits_name(path) for path in input],
         folder="fits",
         tvcaero_version=TVCAERO_VERSION,  # a new release reruns the steps
         python=sys.executable,  # the Python that runs Snakemake, where tvcaero is installed
@@ -42,16 +54,19 @@ rule republish:
     what changed (tvcaero.publish.fits_change), so each such change runs it once."""
     localrule: True
     input:
-        products=rules.publish.input,
         stamp=rules.publish.output[0],
+        products=ALWAYS_PUBLISHED,
+        convergence=convergence_products,
     output:
         "build/republish/{change}.json",
     log:
         "build/logs/republish/{change}.log",
     params:
-        names=sorted(PUBLISHED),
+        names=lambda wildcards, input: [
+            fits_name(path) for path in [*input.products, *input.convergence]
+        ],
         folder="fits",
         python=sys.executable,
     shell:
         "{params.python:q} -m tvcaero.publish {log:q} {params.folder:q} {output:q}"
-        " {input.products:q} {params.names:q}"
+        " {input.products:q} {input.convergence:q} {params.names:q}"

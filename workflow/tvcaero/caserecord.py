@@ -152,3 +152,10 @@ def write_histories(path: str | Path, histories: Mapping[str, Mapping[str, Any]]
     """Write ``build/histories.json``: case → quantity → window statistics and history
     (:func:`histories_of`), for the cases with report-file histories."""
     write_atomic(path, dumps_json(histories, compact=True))
+
+
+def has_histories(path: str | Path) -> bool:
+    """Whether the ``build/histories.json`` at `path` holds any case, read from its first bytes
+    (:func:`write_histories` writes compact JSON: no case is ``{}`` alone)."""
+    with open(path, "rb") as handle:
+        return handle.read(3) != b"{}\n"

@@ -10,10 +10,8 @@ colour and marker fixed by its value (:func:`series_style`).
 from __future__ import annotations
 
 import io
-import multiprocessing
-from collections.abc import Callable, Iterator
-from concurrent.futures import Executor, ProcessPoolExecutor
-from contextlib import contextmanager
+from collections.abc import Callable, Sequence
+from concurrent.futures import Executor
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -30,9 +28,9 @@ from matplotlib.patches import Patch
 from matplotlib.ticker import MaxNLocator
 
 from .files import package_data, write_atomic
-from .fitting import evaluate
+from .fitting import LooErrors, evaluate
 from .models import resolve
-from .outputs import FIGURE_FORMATS, FIGURES
+from .outputs import COSTLIEST_FIRST, FIGURE_FORMATS
 from .pdffonts import layout_tables_dropped
 from .uncertainty import band, prediction_band
 from .view import FittedCoefficient, FittedView
@@ -71,13 +69,13 @@ def drawings(
     view: FittedView,
     cases: pd.DataFrame,
     histories: dict[str, dict[str, dict]],
-    comparison: list | None = None,
+    loo: LooErrors | None = None,
 ) -> list[Drawing]:
     """Figures 5–8 of the fitted model (`view`, :class:`tvcaero.view.FittedView`) with the
     `cases` (the case records) as markers, and the convergence figure of `histories` (case →
     quantity → window statistics) when some case has report-file histories, and with the model
-    `comparison` (:func:`tvcaero.fitting.compare_models` rows, cases in the order of `cases`)
-    its figure of leave-one-out errors, in :data:`~tvcaero.outputs.FIGURES` order."""
+    comparison's leave-one-out errors (`loo`, :func:`tvcaero.fitting.loo_errors`, cases in the
+    order of `cases`) their figure, in :data:`~tvcaero.outputs.FIGURES` order."""
     fitted = view.coefficients
     params = {n: c.values for n, c in fitted.items()}
     models = {n: c.model for n, c in fitted.items()}
@@ -99,7 +97,7 @@ def drawings(
             _surfaces,
             (params, cases, mach_range, alpha_range, models, data),
         ),
-        loo_drawing(comparison, cases),
+        loo_drawing(loo),
         convergence_drawing(histories, failed, limit),
     ]
     return [drawing for drawing in found if drawing is not None]
@@ -138,49 +136,35 @@ def write_figures(
     directory: str | Path,
     style: str | Path = STYLE,
     pool: Executor | None = None,
-    comparison: list | None = None,
+    loo: LooErrors | None = None,
 ) -> list[Path]:
-    """Draw the figures of :func:`drawings` and write each as PNG and PDF into `directory`;
-    the paths written, in :data:`~tvcaero.outputs.FIGURES` order.
+    """Draw the figures of :func:`drawings` into `directory` (:func:`write_drawings`); the
+    paths written, in :data:`~tvcaero.outputs.FIGURES` order."""
+    return write_drawings(drawings(view, cases, histories, loo), directory, style, pool)
+
+
+def write_drawings(
+    todo: Sequence[Drawing],
+    directory: str | Path,
+    style: str | Path = STYLE,
+    pool: Executor | None = None,
+) -> list[Path]:
+    """Draw the figures `todo` and write each as PNG and PDF into `directory`; the paths
+    written, in the order of `todo`.
 
     Drawing is most of the pipeline's work after the imports, and the figures do not depend on
-    each other, so with a `pool` (:func:`figure_pool`) they are drawn in its processes, the
-    costliest first so that the workers finish together. The bytes written are the same
-    either way.
+    each other, so with a `pool` (:func:`tvcaero.drawer.figure_pool`) they are drawn in its
+    processes, the costliest first so that the workers finish together. The bytes written are
+    the same either way.
     """
-    todo = drawings(view, cases, histories, comparison)
     tasks = [(drawing, Path(directory), str(style)) for drawing in todo]
-    tasks.sort(key=lambda task: _COSTLIEST_FIRST.index(task[0].name))
+    tasks.sort(key=lambda task: COSTLIEST_FIRST.index(task[0].name))
     if pool is None:
         for task in tasks:
             _draw(*task)
-    else:
+    elif tasks:
         list(pool.map(_draw, *zip(*tasks, strict=True)))
     return [Path(directory) / f"{d.name}.{ext}" for d in todo for ext in FIGURE_FORMATS]
-
-
-@contextmanager
-def figure_pool(processes: int) -> Iterator[Executor | None]:
-    """A pool of up to `processes` forked processes for :func:`write_figures` (forked, they
-    inherit the imported libraries rather than import them again), or None (draw in this
-    process) for one process or where ``fork`` is not available."""
-    if processes <= 1 or "fork" not in multiprocessing.get_all_start_methods():
-        yield None
-        return
-    context = multiprocessing.get_context("fork")
-    with ProcessPoolExecutor(min(processes, len(FIGURES)), mp_context=context) as pool:
-        yield pool
-
-
-#: The figures from the slowest to draw to the fastest, so that the workers finish together.
-_COSTLIEST_FIRST = (
-    "fig8_lift_moment_surfaces",
-    "convergence",
-    "fig5_lift_vs_mach",
-    "fig6_moment_vs_mach",
-    "fig7_drag_vs_alpha",
-    "model_comparison_loo",
-)
 
 
 def _draw(drawing: Drawing, directory: Path, style: str) -> None:
@@ -499,35 +483,18 @@ def _case_points(
     return handles
 
 
-def loo_errors(comparison: list, cases: pd.DataFrame) -> dict[str, dict[str, np.ndarray]]:
-    """Coefficient → candidate → signed leave-one-out error (ŷ_(i) − y_i)/|y_i| [%] at each
-    case (NaN where the MRE leaves the case out), from the `comparison` rows that fitted."""
-    from .fitting import error_points
-
-    errors: dict[str, dict[str, np.ndarray]] = {}
-    for row in comparison:
-        if row.fit is None:
-            continue
-        data = cases[row.coefficient].to_numpy(float)
-        keep = error_points(row.fit.spec, cases["alpha_deg"].to_numpy(float), data)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            signed = (np.asarray(row.fit.loo) - data) / np.abs(data) * 100.0
-        label = row.model + (" (selected)" if row.selected else "")
-        errors.setdefault(row.coefficient, {})[label] = np.where(keep, signed, np.nan)
-    return errors
-
-
-def loo_drawing(comparison: list | None, cases: pd.DataFrame) -> Drawing | None:
-    """The figure of leave-one-out errors of every candidate, or None without a comparison."""
-    if not comparison:
+def loo_drawing(loo: LooErrors | None) -> Drawing | None:
+    """The figure of the leave-one-out errors of every candidate (`loo`,
+    :func:`tvcaero.fitting.loo_errors`), or None without a comparison."""
+    if not loo:
         return None
-    return Drawing("model_comparison_loo", _loo_figure, (loo_errors(comparison, cases),))
+    return Drawing("model_comparison_loo", _loo_figure, (loo,))
 
 
 _CANDIDATE_MARKERS = "osD^vP*X"
 
 
-def _loo_figure(errors: dict[str, dict[str, np.ndarray]]) -> plt.Figure:
+def _loo_figure(errors: LooErrors) -> plt.Figure:
     """One panel per coefficient: each candidate's leave-one-out error [%] at every case
     (cases in the order of fits/cases.csv, by Mach, α)."""
     figure, panels = plt.subplots(len(errors), 1, figsize=(8.0, 2.4 * len(errors)), sharex=True)

@@ -478,7 +478,7 @@ def _fit_failed(name: str, message: str, alpha, mach, data, files: Sequence[str]
         f"{listed}. Such values do not follow the model: check that each "
         "export is of the α and Mach its manifest row says, and that exports.frame is the "
         "frame of the exports (lift_at_zero_alpha the lift direction, in the symmetry plane, "
-        "not along a half model's cut-plane normal); build/logs/products.log lists every "
+        "not along a half model's cut-plane normal); build/logs/reduce.log lists every "
         "case's values"
     )
 
@@ -575,6 +575,28 @@ def error_points(spec: ModelSpec, alpha, data) -> np.ndarray:
     not α = 0 (zero there by symmetry)."""
     keep = np.asarray(data) != 0
     return keep & (np.asarray(alpha) != 0) if spec.odd_in_alpha else keep
+
+
+#: Coefficient → candidate → signed leave-one-out error [%] at each case (:func:`loo_errors`).
+LooErrors = dict[str, dict[str, np.ndarray]]
+
+
+def loo_errors(comparison: Sequence[Comparison], cases: Mapping[str, Sequence[float]]) -> LooErrors:
+    """Coefficient → candidate → signed leave-one-out error (ŷ_(i) − y_i)/|y_i| [%] at each
+    case (NaN where the MRE leaves the case out), from the `comparison` rows that fitted;
+    `cases` holds ``alpha_deg`` and each coefficient's values, in the comparison's case order.
+    A candidate is labelled by its model, ``(selected)`` added to the one published."""
+    errors: LooErrors = {}
+    for row in comparison:
+        if row.fit is None:
+            continue
+        data = np.asarray(cases[row.coefficient], float)
+        keep = error_points(row.fit.spec, np.asarray(cases["alpha_deg"], float), data)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            signed = (np.asarray(row.fit.loo) - data) / np.abs(data) * 100.0
+        label = row.model + (" (selected)" if row.selected else "")
+        errors.setdefault(row.coefficient, {})[label] = np.where(keep, signed, np.nan)
+    return errors
 
 
 def relative_errors(predicted, data, keep) -> np.ndarray:

@@ -15,19 +15,33 @@ FIGURES = (
     "convergence",
 )
 FIGURE_FORMATS = ("png", "pdf")
+#: The figures from the slowest to draw to the fastest, the order a pool is handed them in so
+#: that its workers finish together.
+COSTLIEST_FIRST = (
+    "fig8_lift_moment_surfaces",
+    "convergence",
+    "fig5_lift_vs_mach",
+    "fig6_moment_vs_mach",
+    "fig7_drag_vs_alpha",
+    "model_comparison_loo",
+)
 #: The fit's files (:func:`tvcaero.steps.fit_step`) in ``build/fits/`` and ``fits/``, by the
-#: name of the products rule's output (``workflow/rules/products.smk``) and of the step's
-#: argument: the coefficients file, the case table, the regression tables, and the model
-#: comparison (:func:`tvcaero.fitting.compare_models`, :mod:`tvcaero.tables`; its figure of
-#: leave-one-out errors is ``model_comparison_loo`` above).
+#: name of the fit rule's output (``workflow/rules/products.smk``) and of the step's argument:
+#: the coefficients file, the case table, and the model comparison
+#: (:func:`tvcaero.fitting.compare_models`, :mod:`tvcaero.tables`; its figure of leave-one-out
+#: errors is ``model_comparison_loo`` above).
 FIT_FILES = {
     "coefficients": "coefficients.json",
     "cases": "cases.csv",
+    "comparison_csv": "model_comparison.csv",
+    "comparison_md": "model_comparison.md",
+}
+#: The regression tables of the coefficients file (:func:`tvcaero.steps.regression_tables`),
+#: beside the fit's files, by the name of the tables rule's output.
+REGRESSION_TABLE_FILES = {
     "table_csv": "regression_table.csv",
     "table_md": "regression_table.md",
     "table_tex": "regression_table.tex",
-    "comparison_csv": "model_comparison.csv",
-    "comparison_md": "model_comparison.md",
 }
 #: The lookup tables (:mod:`tvcaero.export.lookup`): a Mach × α grid per coefficient, and one
 #: long table of every coefficient and rate derivative.

@@ -307,7 +307,7 @@ def judge(
         raise FitError(
             _failures(failed) + "\nNothing was published (fits/ is unchanged). Check those "
             "exports and their manifest rows (the export of the case the row names, its alpha "
-            "and Mach, the report's units; build/logs/products.log lists every case's values). "
+            "and Mach, the report's units; build/logs/reduce.log lists every case's values). "
             "If the data are right and the model does not describe them, raise "
             "fit.quality.max_mre_percent or set fit.quality.on_failure: warn in config.yaml "
             "(the fit is then published, flagged)"

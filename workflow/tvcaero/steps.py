@@ -24,9 +24,10 @@ if TYPE_CHECKING:
     import pandas as pd
 
     from .caserecord import CaseRecord
-    from .config import FitSettings, ProductSettings, ReductionSettings
-    from .fitting import Comparison, FitResult
+    from .config import FitSettings, ProductSettings, ReductionSettings, TableGrid
+    from .fitting import Comparison, FitResult, LooErrors
     from .model import AeroModel
+    from .view import FittedView
 
 log = logging.getLogger("tvcaero")
 
@@ -194,6 +195,16 @@ def _combined_sha256(exports: Sequence[str]) -> str:
     return hashlib.sha256(listing.encode()).hexdigest()
 
 
+def case_frame(records: Sequence[CaseRecord]) -> pd.DataFrame:
+    """The case records as a frame (a row of :meth:`CaseRecord.to_json` each) sorted by Mach, α
+    and case: the order of the fit, of ``fits/cases.csv`` and of the figures."""
+    import pandas as pd
+
+    return pd.DataFrame([r.to_json() for r in records]).sort_values(
+        ["mach", "alpha_deg", "case"], kind="stable"
+    )
+
+
 def fit_step(
     records: Sequence[CaseRecord], outputs: Mapping[str, str], settings: ProductSettings
 ) -> tuple[AeroModel, pd.DataFrame, list[Comparison]]:
@@ -202,19 +213,14 @@ def fit_step(
     (:mod:`tvcaero.quality`; a failed gate raises before anything is written), compare every
     candidate model, and write the fit's files to `outputs` (by their names in
     :data:`tvcaero.outputs.FIT_FILES`; the comparison's two only when given): the coefficients
-    file (validated once, here), the case table, the regression tables and the comparison; the
-    model, the case records as a frame (sorted by Mach, α and case) and the comparison rows,
-    for the products drawn from them."""
-    import pandas as pd
-
+    file (validated once, here), the case table and the comparison; the model, the case
+    records as a frame (:func:`case_frame`) and the comparison rows, for the products drawn
+    from them (:func:`regression_tables`, the lookup tables, the figures)."""
     from . import quality, tables
     from .document import coefficients_document, quality_block
     from .model import AeroModel
-    from .view import FittedView
 
-    frame = pd.DataFrame([r.to_json() for r in records]).sort_values(
-        ["mach", "alpha_deg", "case"], kind="stable"
-    )
+    frame = case_frame(records)
     fit, reduction = settings.fit, settings.reduction
     fits = _fit_all(frame, fit)
     comparison = _compare_all(frame, fits)
@@ -242,10 +248,6 @@ def fit_step(
     write_atomic(outputs["coefficients"], dumps_json(document))
     case_table = tables.case_table(frame, errors)
     write_atomic(outputs["cases"], case_table.to_csv(index=False, lineterminator="\n"))
-    view = FittedView.of(document)
-    write_atomic(outputs["table_csv"], tables.to_csv(view))
-    write_atomic(outputs["table_md"], tables.to_markdown(view))
-    write_atomic(outputs["table_tex"], tables.to_latex(view))
     if "comparison_csv" in outputs and "comparison_md" in outputs:
         write_atomic(outputs["comparison_csv"], tables.comparison_csv(comparison))
         write_atomic(outputs["comparison_md"], tables.comparison_markdown(comparison, selections))
@@ -320,48 +322,115 @@ def _select_all(frame: pd.DataFrame, fits, comparison, min_delta_aicc: float):
     return fits, rows, selections
 
 
-def products_step(
-    cases: dict[str, dict],
-    style: str,
-    *,
-    records: str,
-    histories: str,
-    cache: str,
-    fit_outputs: Mapping[str, str],
-    figures: str,
-    tables: str,
-    settings: ProductSettings,
-    processes: int = 1,
+def regression_tables(view: FittedView, outputs: Mapping[str, str]) -> None:
+    """Write the regression tables of the fitted model `view` (:mod:`tvcaero.tables`) to
+    `outputs`, by their names in :data:`tvcaero.outputs.REGRESSION_TABLE_FILES`."""
+    from . import tables
+
+    write_atomic(outputs["table_csv"], tables.to_csv(view))
+    write_atomic(outputs["table_md"], tables.to_markdown(view))
+    write_atomic(outputs["table_tex"], tables.to_latex(view))
+
+
+# --- the per-step rules (workflow/rules/products.smk): each reads its inputs from files ---
+
+
+def fit_files_step(
+    records: str, outputs: Mapping[str, str], loo: str, *, settings: ProductSettings
 ) -> None:
-    """Everything built from the `cases`' exports, in one job: the case records
-    (:func:`reduce_cases_step`, written to `records`, their histories to `histories`), the fit
-    and its files (:func:`fit_step`, to `fit_outputs`), then from the fitted model in memory
-    the lookup tables into the folder `tables` and the figures into the folder `figures` (in
-    up to `processes` processes, forked as the step starts: :mod:`tvcaero.drawer`). The time
-    of each part goes to the log (read by the benchmarks)."""
-    import pandas  # noqa: F401  (before the drawer is forked, so that it shares the import)
+    """Rule fit: the fit of the case records in the file `records` (:func:`fit_step`, its files
+    to `outputs`) and the model comparison's leave-one-out errors, which only their figure
+    reads, to `loo` (:func:`write_loo_errors`)."""
+    from .caserecord import read_records
+    from .fitting import loo_errors
 
-    from .drawer import figure_drawer
+    with _timed("fit"):
+        _, frame, comparison = fit_step(read_records(records), outputs, settings)
+        write_loo_errors(loo, loo_errors(comparison, frame))
 
-    with figure_drawer(processes) as drawer:  # imports matplotlib while this one reduces, fits
-        with _timed("reduction"):
-            case_records, case_histories = reduce_cases_step(
-                cases, records, histories, settings=settings.reduction, cache=cache
-            )
-        # the fit's imports (lmfit; SciPy also through the lookup tables' AeroModel and its
-        # atmosphere), after the fork and outside the fit's time
-        import lmfit  # noqa: F401
 
-        from .export.lookup import write_tables
-        from .view import FittedView
+def write_loo_errors(path: str, errors: LooErrors) -> None:
+    """Write the leave-one-out errors (:func:`tvcaero.fitting.loo_errors`) as JSON, in their
+    order, a case's NaN (not measured) as null."""
+    plain = {
+        name: {
+            label: [None if v != v else float(v) for v in values] for label, values in by.items()
+        }
+        for name, by in errors.items()
+    }
+    write_atomic(path, dumps_json(plain, compact=True))
 
-        with _timed("fit"):
-            model, frame, comparison = fit_step(case_records, fit_outputs, settings)
-        with _timed("lookup tables"):
-            write_tables(model, settings.tables, tables, Path(fit_outputs["coefficients"]).name)
-        with _timed("figures"):
-            view = FittedView.of(model.document)
-            drawer.draw(view, frame, case_histories, figures, style, comparison)
+
+def read_loo_errors(path: str) -> LooErrors:
+    """The leave-one-out errors :func:`write_loo_errors` wrote."""
+    import numpy as np
+
+    data = json.loads(Path(path).read_text(encoding="utf-8"))
+    return {
+        name: {label: np.array(values, dtype=float) for label, values in by.items()}
+        for name, by in data.items()
+    }
+
+
+def tables_step(coefficients: str, outputs: Mapping[str, str]) -> None:
+    """Rule tables: the regression tables (:func:`regression_tables`) of the coefficients file."""
+    from .view import FittedView
+
+    with _timed("regression tables"):
+        regression_tables(FittedView.of(_document(coefficients)), outputs)
+
+
+def lookup_tables_step(coefficients: str, grid: TableGrid, directory: str) -> None:
+    """Rule lookup_tables: the lookup tables (:func:`tvcaero.export.lookup.write_tables`) of the
+    coefficients file on `grid`, into the folder `directory`."""
+    from .export.lookup import write_tables
+    from .model import AeroModel
+
+    with _timed("lookup tables"):
+        write_tables(AeroModel.from_json(coefficients), grid, directory, Path(coefficients).name)
+
+
+def figures_step(
+    coefficients: str, records: str, loo: str, style: str, directory: str, *, processes: int
+) -> None:
+    """Rule figures: the figures of the coefficients file with the case `records` as markers
+    and the leave-one-out errors `loo` (:data:`tvcaero.outputs.FIGURES` but the convergence
+    figure, :func:`convergence_figure_step`), into the folder `directory`, drawn in the figure
+    pool (:mod:`tvcaero.drawer`; up to `processes` workers where none was started)."""
+    from .caserecord import read_records
+    from .drawer import draw, figure_pool
+    from .outputs import FIGURES
+    from .view import FittedView
+
+    with _timed("figures"):
+        view = FittedView.of(_document(coefficients))
+        frame = case_frame(read_records(records))
+        names = [name for name in FIGURES if name != "convergence"]
+        with figure_pool(processes) as pool:
+            draw(names, view, frame, {}, read_loo_errors(loo), directory, style, pool)
+
+
+def convergence_figure_step(
+    coefficients: str, records: str, histories: str, style: str, directory: str
+) -> None:
+    """Rule convergence_figure: the convergence figure of the report-file `histories` (the cases
+    that failed the drift limit of the coefficients file marked, from the `records`), into the
+    folder `directory`, drawn in the figure pool (:mod:`tvcaero.drawer`)."""
+    from .caserecord import read_records
+    from .drawer import draw, figure_pool
+    from .view import FittedView
+
+    with _timed("convergence figure"):
+        view = FittedView.of(_document(coefficients))
+        frame = case_frame(read_records(records))
+        stats = json.loads(Path(histories).read_text(encoding="utf-8"))
+        with figure_pool(1) as pool:
+            draw(["convergence"], view, frame, stats, None, directory, style, pool)
+
+
+def _document(coefficients: str) -> dict[str, Any]:
+    """The coefficients file the fit wrote (and validated)."""
+    return json.loads(Path(coefficients).read_text(encoding="utf-8"))
 
 
 @contextmanager

@@ -5,7 +5,7 @@ Each figure is measured in this run, on this machine, side by side with its refe
 1. cold run of the bundled example from nothing (no ``fits/``, ``build/`` or ``.snakemake/``:
    every case is parsed and reduced) against the floor, a no-op run of the same workflow in a
    process that also imports pandas, lmfit and matplotlib.pyplot (target: ≤ 1.5× the floor),
-   with where its time goes and what the floor plus the products job's work alone would
+   with where its time goes and what the floor plus the steps' work alone would
    take (tvcaero's bytecode is written first: :func:`compile_package`); and the forced rerun
    (``snakemake --forceall``, every case reduced again), also without the exit-timer release
    (``--no-hooks``);
@@ -15,13 +15,15 @@ Each figure is measured in this run, on this machine, side by side with its refe
 4. cold runs of synthetic sweeps (the example generator with more α and Mach values, as
    force tables and, smaller, as report files with convergence histories): time,
    peak memory, the marginal cost per added case (target ≤ 5 ms), how the time splits
-   between Snakemake, parsing, fitting and plotting (from the products rule's ``benchmark:``
-   file and its log), and the rerun after one export of the sweep changed.
+   between Snakemake and the steps (from the step rules' ``benchmark:`` files), and the rerun
+   after one export of the sweep changed.
 
 Run from the repository root: ``python -m bench.bench_workflow [--scale 180 1800 5400]
 [--report-file-scale 180 1800] [--repeats 5]`` (an empty list skips those sweeps). The result
 is written to ``bench/results/bench_workflow.json`` (the tables of the site's workflow page): a
-run with fewer sweeps writes fewer rows.
+run with fewer sweeps writes fewer rows. ``--against CHECKOUT`` measures only the cold run
+from nothing, of this checkout and of another (a branch, each with its own tvcaero),
+alternating, and prints the ratio (:func:`against`).
 """
 
 from __future__ import annotations
@@ -78,7 +80,7 @@ def snakemake(directory: Path, *args: str) -> float:
     return run([sys.executable, "-m", "snakemake", "--cores", "2", "--quiet", *args], directory)[0]
 
 
-#: The floor: a no-op run of the workflow in a process that has imported the products job's
+#: The floor: a no-op run of the workflow in a process that has imported the steps'
 #: libraries, the least any run that fits and draws must cost.
 _FLOOR = (
     "import sys; import pandas, lmfit, matplotlib.pyplot; from snakemake.cli import main; "

@@ -34,7 +34,7 @@ from tvcaero.fitting import fit_coefficient
 from tvcaero.readers import read_case
 from tvcaero.readers.fluent_reports import is_report_file, parse_report_file
 from tvcaero.readers.fluent_tables import parse_blocks
-from tvcaero.steps import fit_step
+from tvcaero.steps import fit_step, regression_tables
 from tvcaero.view import FittedView
 
 #: Paper Table 2, typed from the paper, and the unit of the last digit it prints of each.
@@ -212,7 +212,7 @@ def test_other_grids_keep_the_optimum_and_the_mre():
 
 @pytest.fixture(scope="module")
 def fitted(tmp_path_factory) -> dict[str, Path]:
-    """fit_step (what rule products runs) on the records of the committed force tables, with
+    """fit_step and regression_tables (what rules fit and tables run) on the records of the committed force tables, with
     the paper's forms kept whatever the comparison says (fit.selection.min_delta_aicc
     infinite: this checks the fit of Eqs 3, 4 and 6, which the selection rule may replace)."""
     directory = tmp_path_factory.mktemp("fits")
@@ -232,6 +232,7 @@ def fitted(tmp_path_factory) -> dict[str, Path]:
         {k: str(v) for k, v in outputs.items()},
         config.products,
     )
+    regression_tables(FittedView.of(model_.document), {k: str(v) for k, v in outputs.items()})
     return {**outputs, "document": model_.document, "frame": frame}
 
 

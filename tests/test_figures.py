@@ -14,6 +14,7 @@ from mpl_toolkits.mplot3d import proj3d
 
 from conftest import ROOT
 from tvcaero import figures
+from tvcaero.drawer import figure_pool
 from tvcaero.fitting import evaluate
 from tvcaero.models import MODELS
 from tvcaero.outputs import FIGURES
@@ -200,7 +201,7 @@ def test_pdfs_embed_truetype_fonts_not_type3(tmp_path):
     CIDFontType2 descendant carries a /FontFile2 stream), so text stays selectable and
     searchable; none is a Type 3 font of glyph drawings (issue 10)."""
     document, cases = _published_inputs()
-    with figures.figure_pool(2) as pool:
+    with figure_pool(2) as pool:
         figures.write_figures(FittedView.of(document), cases, {}, tmp_path, pool=pool)
     for path in sorted(tmp_path.glob("*.pdf")):
         pdf = path.read_bytes()

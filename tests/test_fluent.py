@@ -363,7 +363,7 @@ def test_si_labels_read_without_pint_equal_pints_conversion(label):
 
 def test_genuine_si_tables_are_read_without_importing_pint():
     """The genuine FX and MX tables (labels ``n``, ``n-m``) are read in a new interpreter
-    without importing pint: the premise of the products job's saving (tvcaero.units)."""
+    without importing pint: the premise of the reduction's saving (tvcaero.units)."""
     code = (
         "import sys; from tvcaero.readers.fluent_tables import read_blocks; "
         "[read_blocks(p) for p in sys.argv[1:]]; print('pint' in sys.modules)"

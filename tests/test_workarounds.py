@@ -63,6 +63,35 @@ def test_a_run_job_runs_in_snakemakes_process_only_with_force_use_threads(tmp_pa
         assert parses == [process.pid, job]
 
 
+def test_the_workflow_profile_runs_run_jobs_in_snakemakes_process(tmp_path):
+    """A bare ``snakemake`` in a folder with the workflow's default profile
+    (profiles/default/profile.yaml, read by Snakemake as the workflow profile) runs a ``run:``
+    job in its own process: the profile's ``force-use-threads`` is what the per-step rules
+    (workflow/rules/products.smk) rely on. Without that key the same run parses twice."""
+    (tmp_path / "Snakefile").write_text(_PID_SNAKEFILE)
+    shutil.copytree(ROOT / "profiles" / "default", tmp_path / "profiles" / "default")
+    profile = tmp_path / "profiles" / "default" / "profile.yaml"
+    assert yaml.safe_load(profile.read_text())["force-use-threads"] is True
+
+    def pids() -> tuple[int, int, list[int]]:
+        for name in ("pid.txt", "parses.txt"):
+            (tmp_path / name).unlink(missing_ok=True)
+        command = [sys.executable, "-m", "snakemake", "--cores", "1", "--quiet"]
+        process = subprocess.Popen(command, cwd=tmp_path, stderr=subprocess.PIPE, text=True)
+        _, stderr = process.communicate()
+        assert process.returncode == 0, stderr[-3000:]
+        parses = [int(line) for line in (tmp_path / "parses.txt").read_text().split()]
+        return process.pid, int((tmp_path / "pid.txt").read_text()), parses
+
+    snakemake_pid, job, parses = pids()
+    assert job == snakemake_pid and parses == [snakemake_pid]
+    settings = yaml.safe_load(profile.read_text())
+    del settings["force-use-threads"]
+    profile.write_text(yaml.safe_dump(settings))
+    snakemake_pid, job, parses = pids()
+    assert job != snakemake_pid and parses == [snakemake_pid, job]
+
+
 # --- the unit cache: a warm no-op run imports no pint (tvcaero.units.UnitCache) ---
 
 
@@ -169,7 +198,7 @@ rule all:
         "product.txt",
 
 
-rule products:
+rule reduce:
     output:
         "product.txt",
     shell:
@@ -178,7 +207,7 @@ rule products:
 
 onstart:
     dag = workflow.dag
-    jobs = [job for job in dag.needrun_jobs() if job.rule.name == "products"]
+    jobs = [job for job in dag.needrun_jobs() if job.rule.name == "reduce"]
     with open("onstart.json", "w") as handle:
         json.dump([dag.reason(job).forced for job in jobs], handle)
 """
@@ -202,7 +231,7 @@ def test_onstart_sees_the_jobs_to_run_and_whether_the_user_forced_them(tmp_path)
     assert forced() is None  # nothing to do: no onstart
     assert forced("--dry-run", "--forceall") is None
     assert forced("--forceall") == [True]
-    assert forced("--forcerun", "products") == [True]
+    assert forced("--forcerun", "reduce") == [True]
     assert forced("--force", "product.txt") == [True]
     (tmp_path / "product.txt").unlink()
     assert forced() == [False]

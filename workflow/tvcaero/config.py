@@ -224,7 +224,7 @@ class Settings:
 
     @property
     def reduction(self) -> ReductionSettings:
-        """What reducing a case needs (the reduction's params of the products job)."""
+        """What reducing a case needs (the reduce rule's settings param)."""
         return ReductionSettings(
             half_domain=self.half_domain,
             frame=self.frame,
@@ -238,7 +238,8 @@ class Settings:
 
     @property
     def products(self) -> ProductSettings:
-        """What the products job takes (its one settings param, :mod:`tvcaero.params`)."""
+        """What the fit and the products take (the fit rule's one settings param,
+        :mod:`tvcaero.params`)."""
         return ProductSettings(
             reduction=self.reduction,
             geometry=self.geometry,
@@ -313,7 +314,7 @@ class ReductionSettings:
 
 @dataclass(frozen=True)
 class ProductSettings:
-    """Everything the products job takes from ``config.yaml``: how a case is reduced, the fin
+    """Everything the steps take from ``config.yaml``: how a case is reduced, the fin
     geometry and damping options, the models, the fit's settings and quality gates
     (:mod:`tvcaero.quality`), and the lookup tables' grid."""
 

@@ -1,10 +1,11 @@
 """A job process that is done leaves its objects to the operating system: a speed device.
 
 When CPython shuts down it runs the garbage collector over every object still tracked (after
-clearing ``sys.modules``, and again as it clears the modules). In the products job those are
-the objects of pandas, SciPy (through lmfit) and matplotlib: about 0.2–0.35 s of CPU spent at
-exit, after the job's last file is written; in Snakemake's own process, which has imported
-Snakemake, its plugins (pandas through the SLURM plugin) and pint, about as much.
+clearing ``sys.modules``, and again as it clears the modules). After the steps (run in
+Snakemake's own process, workflow/rules/products.smk) those are the objects of pandas, SciPy
+(through lmfit) and matplotlib's figures module: about 0.2–0.35 s of CPU spent at exit, after
+the last file is written; and Snakemake's, its plugins (pandas through the SLURM plugin) and
+pint, about as much.
 
 Premise: objects that :func:`gc.freeze` moved to the permanent generation are ignored by all
 later collections, those of the shutdown included ("Freeze all the objects tracked by the

@@ -1,4 +1,4 @@
-"""The quality gates of the fits, checked in the products job before anything is written.
+"""The quality gates of the fits, checked in the fit step before anything is written.
 
 - A Mach-dependent model needs cases at one more distinct Mach number than it has Mach-dependent
   parameters (:func:`mach_parameters`, :func:`check_mach_coverage`): with as many Mach

@@ -212,9 +212,10 @@ def test_other_grids_keep_the_optimum_and_the_mre():
 
 @pytest.fixture(scope="module")
 def fitted(tmp_path_factory) -> dict[str, Path]:
-    """fit_step and regression_tables (what rules fit and tables run) on the records of the committed force tables, with
-    the paper's forms kept whatever the comparison says (fit.selection.min_delta_aicc
-    infinite: this checks the fit of Eqs 3, 4 and 6, which the selection rule may replace)."""
+    """fit_step and regression_tables (what rules fit and tables run) on the records of the
+    committed force tables, with the paper's forms kept whatever the comparison says
+    (fit.selection.min_delta_aicc infinite: this checks the fit of Eqs 3, 4 and 6, which the
+    selection rule may replace)."""
     directory = tmp_path_factory.mktemp("fits")
     config = _settings("tables")
     config = dataclasses.replace(

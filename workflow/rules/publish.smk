@@ -1,5 +1,7 @@
+from pathlib import Path
+
 from tvcaero.failures import failed_rules, print_failure
-from tvcaero.publish import forget as forget_publish, publish_targets
+from tvcaero.publish import forget as forget_publish, publish as publish_products, publish_targets
 
 #: The rules whose outputs are products (workflow/rules/products.smk), published into fits/;
 #: the case records (build/cases.json), their histories and the leave-one-out errors are the
@@ -21,6 +23,11 @@ ALWAYS_PUBLISHED = sorted(
 )
 
 
+def products_of(input):
+    """The publish's products (name in fits/ -> file) from its input."""
+    return {fits_name(path): Path(path) for path in [*input.products, *input.convergence]}
+
+
 rule publish:
     """Put every product into fits/ at once, once every step has succeeded (a failed run never
     gets here): tvcaero.publish builds the new set beside fits/ and swaps the two folders, so
@@ -38,14 +45,10 @@ rule publish:
     log:
         "build/logs/publish.log",
     params:
-        names=lambda wildcards, input: [fits_name(path) for path in input],
         folder="fits",
         tvcaero_version=TVCAERO_VERSION,  # a new release reruns the steps
-        python=sys.executable,  # the Python that runs Snakemake, where tvcaero is installed
-    shell:
-        # a shell job: Snakemake runs a run: job in a new Snakemake process (about 2 s)
-        "{params.python:q} -m tvcaero.publish {log:q} {params.folder:q} {output:q} {input:q}"
-        " {params.names:q}"
+    run:
+        run_step(log[0], publish_products, products_of(input), Path(params.folder), Path(output[0]))
 
 
 rule republish:
@@ -62,11 +65,6 @@ rule republish:
     log:
         "build/logs/republish/{change}.log",
     params:
-        names=lambda wildcards, input: [
-            fits_name(path) for path in [*input.products, *input.convergence]
-        ],
         folder="fits",
-        python=sys.executable,
-    shell:
-        "{params.python:q} -m tvcaero.publish {log:q} {params.folder:q} {output:q}"
-        " {input.products:q} {input.convergence:q} {params.names:q}"
+    run:
+        run_step(log[0], publish_products, products_of(input), Path(params.folder), Path(output[0]))

@@ -6,7 +6,7 @@
 #     -> build/fits/               fit: the models, the case table, the model comparison
 #     -> build/fits/, build/tables/, build/figures/
 #                                  tables, lookup_tables, figures, convergence_figure
-#     -> fits/                     publish: swapped in whole (tvcaero.publish) only once every
+#     -> fits/                     publish: swapped in whole (tvcaero.pipeline.publish) only once every
 #                                  step has succeeded, so a failed or killed run leaves the
 #                                  last good results untouched
 # (workflow/rules/products.smk: run: rules, in threads of this process under the profile)
@@ -16,7 +16,7 @@ min_version("9.20")
 
 
 # No `configfile:` directive: Snakemake's loader would evaluate YTE templates (code) in
-# config.yaml. workflow/rules/common.smk reads it as plain data (tvcaero.configfile).
+# config.yaml. workflow/rules/common.smk reads it as plain data (tvcaero.settings.configfile).
 report: "workflow/report/workflow.rst"
 
 
@@ -47,8 +47,8 @@ onstart:
 
 
 # Snakemake keeps the process alive for up to a second after the last job (its scheduler's
-# timer); the run is over here, so release it (tvcaero.snakemake_timer), and leave the
-# process's objects to its exit (tvcaero.exitgc: its shutdown then skips collecting them).
+# timer); the run is over here, so release it (tvcaero.workarounds.snakemake_timer), and leave the
+# process's objects to its exit (tvcaero.workarounds.exitgc: its shutdown then skips collecting them).
 onsuccess:
     stop_figure_pool()
     release_exit_timer(workflow.scheduler)

@@ -61,7 +61,7 @@ def run(
     time [s] (user + system) of all its processes, measured in a fresh wrapper process so that
     earlier runs do not count (in the environment `env`, else this one's). The CPU time
     depends less on other load than the wall time; it leaves out a process the command does
-    not wait for (the figure pool's forkserver, tvcaero.drawer)."""
+    not wait for (the figure pool's forkserver, tvcaero.products.drawer)."""
     start = time.perf_counter()
     result = subprocess.run(
         [sys.executable, "-c", _MEASURE, *command],
@@ -154,7 +154,7 @@ def split_text(times: dict[str, float], total: float) -> str:
 def new_cfd_result(exports: Path, form: str, step: int) -> None:
     """Write new exports for the first case of the manifest, as a rerun of that CFD case would:
     the example generator's coefficients for its α and Mach, raised by `step` × 0.1 %."""
-    from tvcaero.example import example_cases, half_model_histories, half_model_tables
+    from tvcaero.example.table2 import example_cases, half_model_histories, half_model_tables
 
     with (exports / "cases.csv").open() as handle:
         row = next(csv.DictReader(handle))

@@ -1,5 +1,5 @@
-"""tvcaero.drawer: the figure pool, workers forked by a ``forkserver`` that has imported the
-figures module.
+"""tvcaero.products.drawer: the figure pool, workers forked by a ``forkserver`` that has imported
+the figures module.
 
 The device's premises, each in a new interpreter: importing the figures leaves lmfit out (so
 the workers' imports do not repeat the fit's); the process that draws through the pool never
@@ -18,25 +18,25 @@ import sys
 import pandas as pd
 
 from conftest import ROOT
-from tvcaero import figures
-from tvcaero.outputs import FIGURE_FORMATS, FIGURES
-from tvcaero.tables import CASE_COLUMNS
-from tvcaero.view import FittedView
+from tvcaero.fit.view import FittedView
+from tvcaero.products import figures
+from tvcaero.products.names import FIGURE_FORMATS, FIGURES
+from tvcaero.products.tables import CASE_COLUMNS
 
 _DRAW_IN_POOL = """
 import json, sys
 from pathlib import Path
 import pandas as pd
-from tvcaero import drawer
-from tvcaero.tables import CASE_COLUMNS
-from tvcaero.view import FittedView
+from tvcaero.products import drawer
+from tvcaero.products.tables import CASE_COLUMNS
+from tvcaero.fit.view import FittedView
 fits = Path(sys.argv[1])
 document = json.loads((fits / "coefficients.json").read_text())
 cases = pd.read_csv(fits / "cases.csv").rename(columns={v: k for k, v in CASE_COLUMNS.items()})
 drawer.start_pool(2)
 with drawer.figure_pool(2) as pool:
-    preloaded = pool.submit(eval, "'tvcaero.figures' in __import__('sys').modules").result()
-    assert preloaded, "a worker had to import the figures module"
+    loaded = "'tvcaero.products.figures' in __import__('sys').modules"
+    assert pool.submit(eval, loaded).result(), "a worker had to import the figures module"
     names = sys.argv[4:]
     drawer.draw(names, FittedView.of(document), cases, {}, None, sys.argv[2], sys.argv[3], pool)
 drawer.stop_pool()
@@ -50,7 +50,10 @@ def _run(program: str, *args: str) -> str:
 
 
 def test_the_figures_module_does_not_import_lmfit():
-    program = "import sys, tvcaero.figures; print('lmfit' in sys.modules, 'scipy' in sys.modules)"
+    program = (
+        "import sys, tvcaero.products.figures; "
+        "print('lmfit' in sys.modules, 'scipy' in sys.modules)"
+    )
     assert _run(program).split() == ["False", "False"]
 
 
@@ -75,7 +78,7 @@ import imported_once  # appends the pid of each process that imports it
 
 
 if __name__ == "__main__":
-    from tvcaero import drawer
+    from tvcaero.products import drawer
 
     drawer.start_pool(2)
     with drawer.figure_pool(2) as pool:

@@ -9,12 +9,20 @@ import json
 from pathlib import Path
 
 from conftest import ROOT
-from tvcaero import document, model, steps
-from tvcaero.config import load_settings
-from tvcaero.configfile import read_config
+from tvcaero.cases.manifest import case_entries, read_manifest
 from tvcaero.files import package_data
-from tvcaero.manifest import case_entries, read_manifest
-from tvcaero.outputs import FIGURE_FORMATS, FIGURES, FIT_FILES, REGRESSION_TABLE_FILES, TABLE_FILES
+from tvcaero.fit import document
+from tvcaero.model.evaluator import evaluator as model
+from tvcaero.pipeline import steps
+from tvcaero.products.names import (
+    FIGURE_FORMATS,
+    FIGURES,
+    FIT_FILES,
+    REGRESSION_TABLE_FILES,
+    TABLE_FILES,
+)
+from tvcaero.settings.config import load_settings
+from tvcaero.settings.configfile import read_config
 
 
 def test_the_steps_in_turn_write_the_runs_files(finished_run, tmp_path, monkeypatch):

@@ -5,16 +5,16 @@ import sys
 
 try:
     from tvcaero import __version__ as TVCAERO_VERSION, load_settings, read_manifest
-    from tvcaero.configfile import read_config
-    from tvcaero.manifest import case_entries
-    from tvcaero.failures import stop_on_bad_input
-    from tvcaero.units import UnitCache
-    from tvcaero.snakemake_timer import release_exit_timer
-    from tvcaero.exitgc import leave_objects_to_exit
-    from tvcaero.drawer import stop_pool as stop_figure_pool
-    from tvcaero.outputs import FIT_FILES, TABLE_FILES
-    from tvcaero.params import from_plain, to_plain
-    from tvcaero.steps import (
+    from tvcaero.settings.configfile import read_config
+    from tvcaero.cases.manifest import case_entries
+    from tvcaero.pipeline.failures import stop_on_bad_input
+    from tvcaero.settings.units import UnitCache
+    from tvcaero.workarounds.snakemake_timer import release_exit_timer
+    from tvcaero.workarounds.exitgc import leave_objects_to_exit
+    from tvcaero.products.drawer import stop_pool as stop_figure_pool
+    from tvcaero.products.names import FIT_FILES, TABLE_FILES
+    from tvcaero.settings.params import from_plain, to_plain
+    from tvcaero.pipeline.steps import (
         convergence_figure_step,
         figures_step,
         fit_files_step,
@@ -74,7 +74,7 @@ REPORT_ITEMS = {
 
 
 def fit_outputs(folder, files):
-    """The rule's output of each of `files` (tvcaero.outputs.FIT_FILES, REGRESSION_TABLE_FILES:
+    """The rule's output of each of `files` (tvcaero.products.names.FIT_FILES, REGRESSION_TABLE_FILES:
     output name -> file name) in `folder`, the report's items marked as such."""
     outputs = {}
     for name, file in files.items():
@@ -93,14 +93,14 @@ def reduce_memory_mb(wildcards, input):
 
 #: The figures' style file, from the working directory (not the repository with --directory).
 STYLE = os.path.relpath(f"{workflow.basedir}/workflow/tvcaero/data/tvcaero.mplstyle")
-#: Workers of the figure pool (tvcaero.drawer) at most: the figures job's threads.
+#: Workers of the figure pool (tvcaero.products.drawer) at most: the figures job's threads.
 FIGURE_PROCESSES = 4
 
 
 ALL_EXPORTS = sorted({path for entry in CASE_PARAMS.values() for path in entry["exports"]})
 
 
-CASE_CACHE = "build/cache/cases"  # tvcaero.cache.RecordCache of the reductions
+CASE_CACHE = "build/cache/cases"  # tvcaero.cases.cache.RecordCache of the reductions
 
 
 def prepare_caches():
@@ -108,7 +108,7 @@ def prepare_caches():
     unit conversions, and drop the case cache when the reduction runs because the user forced
     it (--forceall, --forcerun reduce, --force build/cases.json), so that every case is
     reduced again rather than read back."""
-    from tvcaero.cache import RecordCache
+    from tvcaero.cases.cache import RecordCache
 
     UNIT_CACHE.save()
     dag = workflow.dag
@@ -119,9 +119,9 @@ def prepare_caches():
 
 def prepare_figure_pool():
     """Called by onstart: when figures are to be drawn by jobs in this process (run: jobs under
-    --force-use-threads, profiles/default), start the figure pool now (tvcaero.drawer), so that
+    --force-use-threads, profiles/default), start the figure pool now (tvcaero.products.drawer), so that
     its workers import matplotlib while the cases are reduced and fitted."""
-    from tvcaero.drawer import start_pool
+    from tvcaero.products.drawer import start_pool
 
     drawing = {"figures", "convergence_figure"}
     if workflow.execution_settings.use_threads and any(
@@ -133,7 +133,7 @@ def prepare_figure_pool():
 def convergence_products(wildcards):
     """The convergence figure's files when some case has report-file histories (known once the
     reduce checkpoint has run), else none."""
-    from tvcaero.caserecord import has_histories
+    from tvcaero.cases.caserecord import has_histories
 
     if has_histories(checkpoints.reduce.get().output.histories):
         return list(rules.convergence_figure.output)

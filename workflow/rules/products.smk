@@ -1,4 +1,4 @@
-# The steps from the CFD exports to the products, one rule each (tvcaero.steps):
+# The steps from the CFD exports to the products, one rule each (tvcaero.pipeline.steps):
 #
 #   manifest, exports -> reduce -> build/cases.json, build/histories.json
 #                     -> fit -> build/fits/ (coefficients, case table, model comparison)
@@ -10,10 +10,10 @@
 # runs in a thread of this Snakemake process: a job costs no new Python and no imports after
 # the first (a script: job's start cost about 0.5 s, more than most steps' work;
 # bench/bench_workflow.py). The figures are drawn in the pool onstart starts
-# (tvcaero.drawer), which imports matplotlib while the cases are reduced and fitted.
-from tvcaero.config import ProductSettings, ReductionSettings, TableGrid
+# (tvcaero.products.drawer), which imports matplotlib while the cases are reduced and fitted.
+from tvcaero.settings.config import ProductSettings, ReductionSettings, TableGrid
 from tvcaero.logs import run_step
-from tvcaero.outputs import FIGURE_FORMATS, FIGURES, REGRESSION_TABLE_FILES
+from tvcaero.products.names import FIGURE_FORMATS, FIGURES, REGRESSION_TABLE_FILES
 
 #: The figures drawn whatever the data (the convergence figure only with histories).
 DATA_FIGURES = [name for name in FIGURES if name != "convergence"]
@@ -35,7 +35,7 @@ def figure_files(names):
 
 checkpoint reduce:
     """Each case's loads and coefficients (a case whose inputs did not change is read back
-    from build/cache/, see tvcaero.steps.reduce_cases_step). A checkpoint: whether the
+    from build/cache/, see tvcaero.pipeline.steps.reduce_cases_step). A checkpoint: whether the
     convergence figure is drawn depends on the histories it writes."""
     input:
         manifest=SETTINGS.manifest,
@@ -55,7 +55,7 @@ checkpoint reduce:
     params:
         cases=CASE_PARAMS,
         cache=CASE_CACHE,
-        # the typed settings as plain data (tvcaero.params), rebuilt in the job
+        # the typed settings as plain data (tvcaero.settings.params), rebuilt in the job
         settings=to_plain(SETTINGS.products.reduction),
         tvcaero_version=TVCAERO_VERSION,  # a new release reruns the steps
     run:
@@ -77,7 +77,7 @@ rule fit:
     input:
         records=rules.reduce.output.records,
     output:
-        # the fit's files (tvcaero.outputs.FIT_FILES); the report's items are some of them
+        # the fit's files (tvcaero.products.names.FIT_FILES); the report's items are some of them
         # (fits/ holds copies; publish.smk)
         **fit_outputs("build/fits", FIT_FILES),
         loo="build/loo_errors.json",
@@ -124,7 +124,7 @@ rule tables:
 
 rule lookup_tables:
     """The lookup tables of the coefficients file: a Mach x alpha grid per coefficient and one
-    long table (tvcaero.export.lookup)."""
+    long table (tvcaero.products.lookup)."""
     input:
         coefficients=rules.fit.output.coefficients,
     output:
@@ -148,7 +148,7 @@ rule lookup_tables:
 
 rule figures:
     """Figures 5-8 and the model comparison's leave-one-out errors, as PNG and PDF
-    (tvcaero.outputs.FIGURES), drawn in parallel."""
+    (tvcaero.products.names.FIGURES), drawn in parallel."""
     input:
         coefficients=rules.fit.output.coefficients,
         records=rules.reduce.output.records,

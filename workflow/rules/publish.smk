@@ -1,7 +1,7 @@
 from pathlib import Path
 
-from tvcaero.failures import failed_rules, print_failure
-from tvcaero.publish import forget as forget_publish, publish as publish_products, publish_targets
+from tvcaero.pipeline.failures import failed_rules, print_failure
+from tvcaero.pipeline.publish import forget as forget_publish, publish as publish_products, publish_targets
 
 #: The rules whose outputs are products (workflow/rules/products.smk), published into fits/;
 #: the case records (build/cases.json), their histories and the leave-one-out errors are the
@@ -30,7 +30,7 @@ def products_of(input):
 
 rule publish:
     """Put every product into fits/ at once, once every step has succeeded (a failed run never
-    gets here): tvcaero.publish builds the new set beside fits/ and swaps the two folders, so
+    gets here): tvcaero.pipeline.publish builds the new set beside fits/ and swaps the two folders, so
     fits/ holds the complete old set or the complete new one at every instant. Its declared
     output is the manifest in build/, never a file of fits/, which Snakemake would delete
     before the job and after a failure."""
@@ -54,7 +54,7 @@ rule publish:
 rule republish:
     """Publish again what rule publish published, when fits/ no longer holds it (a file edited
     or deleted by hand, fits/ removed): requested by rule all only then, under a name made of
-    what changed (tvcaero.publish.fits_change), so each such change runs it once."""
+    what changed (tvcaero.pipeline.publish.fits_change), so each such change runs it once."""
     localrule: True
     input:
         stamp=rules.publish.output[0],

@@ -1,6 +1,7 @@
 """A job's log: :func:`run_step` runs one step of a Snakemake job with the rule's log file and
 turns a :class:`~tvcaero.errors.TvcaeroError` into one clear line in that log and a failed job;
-the workflow's ``onerror`` handler reads that line back from the log (:mod:`tvcaero.failures`).
+the workflow's ``onerror`` handler reads that line back from the log
+(:mod:`tvcaero.pipeline.failures`).
 
 A step may run in a thread of the Snakemake process (a ``run:`` rule under
 ``--force-use-threads``, several at once: the per-step rules of ``workflow/rules/products.smk``)
@@ -19,14 +20,14 @@ from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from typing import Any
 
-from .errors import TvcaeroError
+from tvcaero.errors import TvcaeroError
 
 log = logging.getLogger("tvcaero")
 
 
 class StepFailed(Exception):
     """A step stopped on bad input; its message is the last line of the job's log (and the
-    last line of the run: :func:`tvcaero.failures.print_failure`)."""
+    last line of the run: :func:`tvcaero.pipeline.failures.print_failure`)."""
 
 
 class _ThisThread(logging.Filter):

@@ -25,7 +25,7 @@ from hypothesis import strategies as st
 
 from conftest import ROOT, reduced
 from tvcaero.cases.caserecord import CaseRecord
-from tvcaero.cases.readers import read_case
+from tvcaero.cases.readers.dispatch import read_case
 from tvcaero.cases.readers.fluent_reports import is_report_file, parse_report_file
 from tvcaero.cases.readers.fluent_tables import parse_blocks
 from tvcaero.errors import FluentParseError

@@ -37,7 +37,7 @@ def test_figures_drawn_in_parallel_are_byte_identical_to_drawn_in_one_process(tm
     histories = {"alpha5_mach0.5": {"lift": _history(1e-3)}}
     written = []
     for processes in (1, 2):
-        with figures.figure_pool(processes) as pool:
+        with figure_pool(processes) as pool:
             assert (pool is None) == (processes == 1)
             written.append(
                 figures.write_figures(
@@ -245,15 +245,20 @@ def _parameters(document, name: str) -> dict:
     return {p: v["value"] for p, v in document["coefficients"][name]["parameters"].items()}
 
 
-def test_loo_figure_draws_each_candidates_signed_loo_error():
+def test_loo_figure_draws_each_candidates_signed_loo_error(tmp_path):
     """The comparison figure's points are (ŷ_(i) − y_i)/|y_i|·100 of each candidate, NaN at
-    α = 0 for C_L (left out of its MRE): computed here from the rows' LOO predictions."""
-    from tvcaero.fit.fitting import compare_models, fit_coefficient
+    α = 0 for C_L (left out of its MRE): computed here from the rows' LOO predictions, and
+    drawn from the errors as the fit step's file (build/loo_errors.json) hands them over, in
+    their order and with their NaN."""
+    from tvcaero.fit.comparison import compare_models, loo_errors
+    from tvcaero.fit.fitting import fit_coefficient
+    from tvcaero.pipeline.steps import read_loo_errors, write_loo_errors
 
     _, cases = _published_inputs()
     alpha, mach, data = cases["alpha_deg"], cases["mach"], cases["CL"].to_numpy()
     rows = compare_models("CL", alpha, mach, data, fit_coefficient("CL", alpha, mach, data))
-    drawing = figures.loo_drawing(rows, cases)
+    write_loo_errors(str(tmp_path / "loo.json"), loo_errors(rows, cases))
+    drawing = figures.loo_drawing(read_loo_errors(str(tmp_path / "loo.json")))
     (errors,) = drawing.arguments
     assert list(errors["CL"]) == ["paper (selected)", "karman_tsien", "laitone"]
     figure = drawing.draw()

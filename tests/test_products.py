@@ -12,7 +12,7 @@ from conftest import ROOT
 from tvcaero.cases.manifest import case_entries, read_manifest
 from tvcaero.files import package_data
 from tvcaero.fit import document
-from tvcaero.model.evaluator import evaluator as model
+from tvcaero.model import evaluator as model
 from tvcaero.pipeline import steps
 from tvcaero.products.names import (
     FIGURE_FORMATS,

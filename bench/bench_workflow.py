@@ -47,9 +47,16 @@ WORKFLOW = ("Snakefile", "config.yaml", "workflow", "cfd_exports", "profiles")
 SWEEPS = {180: (12, 15), 1800: (40, 45), 5400: (60, 90)}  # cases: (alphas, Mach numbers)
 
 
+#: The wrapper of a measured command: a subreaper (Linux ``PR_SET_CHILD_SUBREAPER``), so that a
+#: process the command leaves behind (the figure pool's forkserver, tvcaero.products.drawer,
+#: outlives Snakemake by a moment) is reaped here and its CPU time counted.
 _MEASURE = (
-    "import resource, subprocess, sys; subprocess.run(sys.argv[1:], check=True, "
-    "capture_output=True); usage = resource.getrusage(resource.RUSAGE_CHILDREN); "
+    "import ctypes, os, resource, subprocess, sys; ctypes.CDLL(None).prctl(36, 1); "
+    "subprocess.run(sys.argv[1:], check=True, capture_output=True)\n"
+    "while True:\n"
+    "    try: os.waitpid(-1, 0)\n"
+    "    except ChildProcessError: break\n"
+    "usage = resource.getrusage(resource.RUSAGE_CHILDREN); "
     "print(usage.ru_maxrss, usage.ru_utime + usage.ru_stime)"
 )
 
@@ -60,8 +67,7 @@ def run(
     """Wall time [s] of one command, the peak memory [MB] of its largest process and the CPU
     time [s] (user + system) of all its processes, measured in a fresh wrapper process so that
     earlier runs do not count (in the environment `env`, else this one's). The CPU time
-    depends less on other load than the wall time; it leaves out a process the command does
-    not wait for (the figure pool's forkserver, tvcaero.products.drawer)."""
+    depends less on other load than the wall time."""
     start = time.perf_counter()
     result = subprocess.run(
         [sys.executable, "-c", _MEASURE, *command],
@@ -301,11 +307,10 @@ def sweep_runs(scratch: Path, sizes: list[int], form: str = "force tables") -> l
 def against(scratch: Path, other: Path, repeats: int) -> dict:
     """Cold runs from nothing of this checkout's workflow and of the checkout `other` (another
     branch), alternating, each importing its own tvcaero (``PYTHONPATH``), so that both see the
-    same machine load: the shortest and the median wall time of each [s], printed with their
-    ratio (this checkout's to the other's)."""
+    same machine load: the shortest and the median wall and CPU time of each [s], printed with
+    their ratios (this checkout's to the other's)."""
     import statistics
 
-    runs: dict[str, list[float]] = {"this": [], "other": []}
     trees = {"this": ROOT, "other": other.resolve()}
     directories = {
         name: copy_workflow(scratch / f"against-{name}", root) for name, root in trees.items()
@@ -313,25 +318,32 @@ def against(scratch: Path, other: Path, repeats: int) -> dict:
     environments = {
         name: {**os.environ, "PYTHONPATH": str(root / "workflow")} for name, root in trees.items()
     }
-    for name in runs:  # warm caches (imports, font cache)
+    runs: dict[str, dict[str, list[float]]] = {name: {"wall": [], "cpu": []} for name in trees}
+    for name in trees:  # warm caches (imports, font cache)
         from_nothing(directories[name], environments[name])
     for repeat in range(repeats):
-        order = list(runs) if repeat % 2 == 0 else list(runs)[::-1]
-        for name in order:
-            runs[name].append(from_nothing(directories[name], environments[name])[0])
-    best = {name: min(times) for name, times in runs.items()}
-    median = {name: statistics.median(times) for name, times in runs.items()}
-    print(
-        f"cold run from nothing, {repeats} alternating runs each: this checkout "
-        f"{best['this']:.2f} s (median {median['this']:.2f}), {other} {best['other']:.2f} s "
-        f"(median {median['other']:.2f}): ratio {best['this'] / best['other']:.3f} "
-        f"(median {median['this'] / median['other']:.3f})"
-    )
-    print(
-        "  every run [s]: "
-        + "; ".join(f"{n} " + " ".join(f"{t:.2f}" for t in ts) for n, ts in runs.items())
-    )
-    return {"runs": runs, "best": best, "median": median, "other": str(other)}
+        for name in list(trees) if repeat % 2 == 0 else list(trees)[::-1]:
+            wall, cpu = from_nothing(directories[name], environments[name])
+            runs[name]["wall"].append(wall)
+            runs[name]["cpu"].append(cpu)
+    summary = {
+        name: {
+            kind: {"best": min(values), "median": statistics.median(values)}
+            for kind, values in kinds.items()
+        }
+        for name, kinds in runs.items()
+    }
+    for kind in ("wall", "cpu"):
+        this, that = summary["this"][kind], summary["other"][kind]
+        print(
+            f"cold run from nothing, {kind} time, {repeats} alternating runs each: this "
+            f"checkout {this['best']:.2f} s (median {this['median']:.2f}), {other} "
+            f"{that['best']:.2f} s (median {that['median']:.2f}): ratio "
+            f"{this['best'] / that['best']:.3f} (medians {this['median'] / that['median']:.3f})"
+        )
+        for name in trees:
+            print(f"  {name}: " + " ".join(f"{t:.2f}" for t in runs[name][kind]))
+    return {"runs": runs, "summary": summary, "other": str(other)}
 
 
 def compile_package() -> None:

@@ -2,6 +2,7 @@
 # TvcaeroError before any job starts; only cheap modules are imported here.
 import os
 import sys
+from pathlib import Path
 
 try:
     from tvcaero import __version__ as TVCAERO_VERSION, load_settings, read_manifest
@@ -12,7 +13,7 @@ try:
     from tvcaero.workarounds.snakemake_timer import release_exit_timer
     from tvcaero.workarounds.exitgc import leave_objects_to_exit
     from tvcaero.products.drawer import stop_pool as stop_figure_pool
-    from tvcaero.products.names import FIT_FILES, TABLE_FILES
+    from tvcaero.products.names import FIGURE_FORMATS, FIGURES, FIT_FILES, TABLE_FILES
     from tvcaero.settings.params import from_plain, to_plain
     from tvcaero.pipeline.steps import (
         convergence_figure_step,
@@ -138,3 +139,32 @@ def convergence_products(wildcards):
     if has_histories(checkpoints.reduce.get().output.histories):
         return list(rules.convergence_figure.output)
     return []
+
+
+#: The figures drawn whatever the data (the convergence figure only with histories).
+DATA_FIGURES = [name for name in FIGURES if name != "convergence"]
+
+
+def figure_files(names):
+    """The PNG and PDF of each figure of `names` in build/figures/, the PNGs as the report's
+    items."""
+    files = []
+    for name in names:
+        for ext in FIGURE_FORMATS:
+            path = f"build/figures/{name}.{ext}"
+            if ext == "png":
+                caption = f"../report/figures/{name}.rst"
+                path = report(path, caption=caption, category="Figures")
+            files.append(path)
+    return files
+
+
+def fits_name(path):
+    """The name in fits/ of a product: build/fits/x -> x, build/x -> x (build/tables/x ->
+    tables/x, build/figures/x -> figures/x)."""
+    return str(path).removeprefix("build/fits/").removeprefix("build/")
+
+
+def products_of(input):
+    """The publish's products (name in fits/ -> file) from its input."""
+    return {fits_name(path): Path(path) for path in [*input.products, *input.convergence]}

@@ -13,25 +13,7 @@
 # (tvcaero.products.drawer), which imports matplotlib while the cases are reduced and fitted.
 from tvcaero.settings.config import ProductSettings, ReductionSettings, TableGrid
 from tvcaero.logs import run_step
-from tvcaero.products.names import FIGURE_FORMATS, FIGURES, REGRESSION_TABLE_FILES
-
-#: The figures drawn whatever the data (the convergence figure only with histories).
-DATA_FIGURES = [name for name in FIGURES if name != "convergence"]
-
-
-def figure_files(names):
-    """The PNG and PDF of each figure of `names` in build/figures/, the PNGs as the report's
-    items."""
-    files = []
-    for name in names:
-        for ext in FIGURE_FORMATS:
-            path = f"build/figures/{name}.{ext}"
-            if ext == "png":
-                caption = f"../report/figures/{name}.rst"
-                path = report(path, caption=caption, category="Figures")
-            files.append(path)
-    return files
-
+from tvcaero.products.names import REGRESSION_TABLE_FILES
 
 checkpoint reduce:
     """Each case's loads and coefficients (a case whose inputs did not change is read back

@@ -1,5 +1,3 @@
-from pathlib import Path
-
 from tvcaero.pipeline.failures import failed_rules, print_failure
 from tvcaero.pipeline.publish import forget as forget_publish, publish as publish_products, publish_targets
 
@@ -10,22 +8,11 @@ PRODUCT_RULES = (rules.fit, rules.tables, rules.lookup_tables, rules.figures)
 INTERMEDIATE = {rules.fit.output.loo}
 
 
-def fits_name(path):
-    """The name in fits/ of a product: build/fits/x -> x, build/x -> x (build/tables/x ->
-    tables/x, build/figures/x -> figures/x)."""
-    return str(path).removeprefix("build/fits/").removeprefix("build/")
-
-
 #: The products published whatever the data (the convergence figure: convergence_products).
 ALWAYS_PUBLISHED = sorted(
     (str(path) for rule in PRODUCT_RULES for path in rule.output if path not in INTERMEDIATE),
     key=fits_name,
 )
-
-
-def products_of(input):
-    """The publish's products (name in fits/ -> file) from its input."""
-    return {fits_name(path): Path(path) for path in [*input.products, *input.convergence]}
 
 
 rule publish:

@@ -33,7 +33,7 @@ from tvcaero.example.table2 import example_cases
 from tvcaero.fit.document import example_data_block
 from tvcaero.fit.fitting import fit_coefficient
 from tvcaero.fit.view import FittedView
-from tvcaero.pipeline.steps import fit_step
+from tvcaero.pipeline.steps import fit_step, regression_tables
 from tvcaero.products import figures
 from tvcaero.settings.config import load_settings
 
@@ -212,9 +212,10 @@ def test_other_grids_keep_the_optimum_and_the_mre():
 
 @pytest.fixture(scope="module")
 def fitted(tmp_path_factory) -> dict[str, Path]:
-    """fit_step (what rule products runs) on the records of the committed force tables, with
-    the paper's forms kept whatever the comparison says (fit.selection.min_delta_aicc
-    infinite: this checks the fit of Eqs 3, 4 and 6, which the selection rule may replace)."""
+    """fit_step and regression_tables (what rules fit and tables run) on the records of the
+    committed force tables, with the paper's forms kept whatever the comparison says
+    (fit.selection.min_delta_aicc infinite: this checks the fit of Eqs 3, 4 and 6, which the
+    selection rule may replace)."""
     directory = tmp_path_factory.mktemp("fits")
     config = _settings("tables")
     config = dataclasses.replace(
@@ -232,6 +233,7 @@ def fitted(tmp_path_factory) -> dict[str, Path]:
         {k: str(v) for k, v in outputs.items()},
         config.products,
     )
+    regression_tables(FittedView.of(model_.document), {k: str(v) for k, v in outputs.items()})
     return {**outputs, "document": model_.document, "frame": frame}
 
 

@@ -1,15 +1,18 @@
 from tvcaero.pipeline.failures import failed_rules, print_failure
-from tvcaero.pipeline.publish import forget as forget_publish, publish_targets
+from tvcaero.pipeline.publish import forget as forget_publish, publish as publish_products, publish_targets
 
-# Name in fits/ of each product of rule products (build/fits/x -> x, build/tables/x -> tables/x,
-# the folder build/figures -> figures, published as the files it holds: tvcaero.pipeline.publish); the
-# case records (build/cases.json) and their histories are the fit's and the figures' input,
-# not products.
-PUBLISHED = {
-    str(path).removeprefix("build/fits/").removeprefix("build/"): str(path)
-    for path in rules.products.output
-    if path not in (rules.products.output.records, rules.products.output.histories)
-}
+#: The rules whose outputs are products (workflow/rules/products.smk), published into fits/;
+#: the case records (build/cases.json), their histories and the leave-one-out errors are the
+#: steps' inputs, not products.
+PRODUCT_RULES = (rules.fit, rules.tables, rules.lookup_tables, rules.figures)
+INTERMEDIATE = {rules.fit.output.loo}
+
+
+#: The products published whatever the data (the convergence figure: convergence_products).
+ALWAYS_PUBLISHED = sorted(
+    (str(path) for rule in PRODUCT_RULES for path in rule.output if path not in INTERMEDIATE),
+    key=fits_name,
+)
 
 
 rule publish:
@@ -20,20 +23,19 @@ rule publish:
     before the job and after a failure."""
     localrule: True
     input:
-        [PUBLISHED[name] for name in sorted(PUBLISHED)],
+        products=ALWAYS_PUBLISHED,
+        # a separate item: only this one waits for the reduce checkpoint (snakemake -n lists
+        # the steps before it)
+        convergence=convergence_products,
     output:
         "build/publish.json",
     log:
         "build/logs/publish.log",
     params:
-        names=sorted(PUBLISHED),
         folder="fits",
         tvcaero_version=TVCAERO_VERSION,  # a new release reruns the steps
-        python=sys.executable,  # the Python that runs Snakemake, where tvcaero is installed
-    shell:
-        # a shell job: Snakemake runs a run: job in a new Snakemake process (about 2 s)
-        "{params.python:q} -m tvcaero.pipeline.publish {log:q} {params.folder:q} {output:q} {input:q}"
-        " {params.names:q}"
+    run:
+        run_step(log[0], publish_products, products_of(input), Path(params.folder), Path(output[0]))
 
 
 rule republish:
@@ -42,16 +44,14 @@ rule republish:
     what changed (tvcaero.pipeline.publish.fits_change), so each such change runs it once."""
     localrule: True
     input:
-        products=rules.publish.input,
         stamp=rules.publish.output[0],
+        products=ALWAYS_PUBLISHED,
+        convergence=convergence_products,
     output:
         "build/republish/{change}.json",
     log:
         "build/logs/republish/{change}.log",
     params:
-        names=sorted(PUBLISHED),
         folder="fits",
-        python=sys.executable,
-    shell:
-        "{params.python:q} -m tvcaero.pipeline.publish {log:q} {params.folder:q} {output:q}"
-        " {input.products:q} {params.names:q}"
+    run:
+        run_step(log[0], publish_products, products_of(input), Path(params.folder), Path(output[0]))

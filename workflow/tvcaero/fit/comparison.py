@@ -7,7 +7,7 @@ parameters counted (one held at its bound is not free,
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -177,3 +177,25 @@ def select(rows: Sequence[Comparison], min_delta_aicc: float) -> Selection:
         + ("n/a" if rival.loo_mre_percent is None else f"{rival.loo_mre_percent:.3f} %")
         + f" against {configured.loo_mre_percent:.3f} %)",
     )
+
+
+#: Coefficient → candidate → signed leave-one-out error [%] at each case (:func:`loo_errors`).
+LooErrors = dict[str, dict[str, np.ndarray]]
+
+
+def loo_errors(comparison: Sequence[Comparison], cases: Mapping[str, Sequence[float]]) -> LooErrors:
+    """Coefficient → candidate → signed leave-one-out error (ŷ_(i) − y_i)/|y_i| [%] at each
+    case (NaN where the MRE leaves the case out), from the `comparison` rows that fitted;
+    `cases` holds ``alpha_deg`` and each coefficient's values, in the comparison's case order.
+    A candidate is labelled by its model, ``(selected)`` added to the one published."""
+    errors: LooErrors = {}
+    for row in comparison:
+        if row.fit is None:
+            continue
+        data = np.asarray(cases[row.coefficient], float)
+        keep = error_points(row.fit.spec, np.asarray(cases["alpha_deg"], float), data)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            signed = (np.asarray(row.fit.loo) - data) / np.abs(data) * 100.0
+        label = row.model + (" (selected)" if row.selected else "")
+        errors.setdefault(row.coefficient, {})[label] = np.where(keep, signed, np.nan)
+    return errors

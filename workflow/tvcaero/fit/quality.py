@@ -1,4 +1,4 @@
-"""The quality gates of the fits, checked in the products job before anything is written.
+"""The quality gates of the fits, checked in the fit step before anything is written.
 
 - A Mach-dependent model needs cases at one more distinct Mach number than it has Mach-dependent
   parameters (:func:`mach_parameters`, :func:`check_mach_coverage`): with as many Mach
@@ -307,7 +307,7 @@ def judge(
         raise FitError(
             _failures(failed) + "\nNothing was published (fits/ is unchanged). Check those "
             "exports and their manifest rows (the export of the case the row names, its alpha "
-            "and Mach, the report's units; build/logs/products.log lists every case's values). "
+            "and Mach, the report's units; build/logs/reduce.log lists every case's values). "
             "If the data are right and the model does not describe them, raise "
             "fit.quality.max_mre_percent or set fit.quality.on_failure: warn in config.yaml "
             "(the fit is then published, flagged)"

@@ -120,9 +120,18 @@ def _assert_texts_agree(committed: str, produced: str, product: str) -> None:
         )
 
 
+#: A correlation between two parameters (|ρ| ≤ 1), between library versions: to this much.
+#: C_M's (Kármán–Tsien, B held at its bound) A and C are uncorrelated to rounding: 8.0e-9 with
+#: NumPy 2.4 (Python 3.11), −6.3e-9 with NumPy 2.5 (Python 3.13), beyond VERSIONS_ATOL.
+CORRELATION_ATOL = 1e-7
+
+
 def _assert_documents_agree(committed, produced, where: str) -> None:
-    """Two JSON documents are equal but for their floats, which agree to the tolerance."""
-    if isinstance(committed, dict):
+    """Two JSON documents are equal but for their floats, which agree to the tolerance (a
+    correlation matrix's entries to :data:`CORRELATION_ATOL`)."""
+    if where.endswith(".correlation") and committed is not None:
+        assert np.allclose(committed, produced, rtol=0.0, atol=CORRELATION_ATOL), where
+    elif isinstance(committed, dict):
         assert committed.keys() == produced.keys(), where
         for key in committed:
             _assert_documents_agree(committed[key], produced[key], f"{where}.{key}")

@@ -31,6 +31,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from tvcaero.aero.models import ModelSpec
+from tvcaero.fit import gram
 
 #: The lower end of t = 1/(1 + B): B ≤ B_MAX.
 T_MIN = 1e-4
@@ -39,7 +40,7 @@ _GRID = np.unique(np.concatenate([np.geomspace(T_MIN, 0.02, 16), np.linspace(0.0
 _TIGHT_GRID = np.unique(
     np.concatenate([np.geomspace(T_MIN, 0.02, 64), np.linspace(0.02, 1.0, 397)])
 )
-_GOLDEN_STEPS, _TIGHT_GOLDEN_STEPS = 60, 90
+_GOLDEN_STEPS, _TIGHT_GOLDEN_STEPS = 45, 55
 #: The grid of t on which the profile intervals are searched (:mod:`tvcaero.fit.uncertainty`).
 PROFILE_GRID = _TIGHT_GRID
 #: The largest relative gap of a solve's sum of squares to the tight re-solve's that counts as
@@ -134,7 +135,8 @@ def solve(
     none); `check` re-solves tightly and reports the gap (module docstring)."""
     targets = np.atleast_2d(np.asarray(targets, float))
     rows, n = targets.shape
-    weights = np.ones((rows, n)) if weights is None else np.broadcast_to(weights, (rows, n))
+    if weights is not None:
+        weights = np.broadcast_to(np.asarray(weights, float), (rows, n))
     index = np.full(rows, -1) if held is None else np.broadcast_to(held[0], rows).astype(int)
     value = np.zeros(rows) if held is None else np.broadcast_to(held[1], rows).astype(float)
     coarse = _chunked(spec, independent, targets, weights, index, value, _GRID, _GOLDEN_STEPS)
@@ -150,11 +152,13 @@ def solve(
 
 
 def _chunked(spec, independent, targets, weights, index, value, grid, steps):
-    """:func:`_solve` on chunks of rows, each at most :data:`_CHUNK_ELEMENTS` grid-design
-    elements (memory stays small for large sweeps; the rows are independent)."""
-    size = max(1, _CHUNK_ELEMENTS // (grid.size * targets.shape[1] * max(1, len(spec.linear))))
+    """:func:`_solve` on chunks of rows, each at most :data:`_CHUNK_ELEMENTS` elements of the
+    designs of its last step (three trials per row; memory stays small for large sweeps; the
+    rows are independent)."""
+    size = max(1, _CHUNK_ELEMENTS // (3 * targets.shape[1] * max(1, len(spec.linear))))
     parts = [
-        _solve(spec, independent, targets[i : i + size], weights[i : i + size],
+        _solve(spec, independent, targets[i : i + size],
+               None if weights is None else weights[i : i + size],
                index[i : i + size], value[i : i + size], grid, steps)
         for i in range(0, len(targets), size)
     ]  # fmt: skip
@@ -166,6 +170,10 @@ def _solve(spec, independent, targets, weights, index, value, grid, steps):
     k = len(names)
     denominator = -1 if spec.denominator is None else names.index(spec.denominator)
     linear = [names.index(p) for p in spec.linear]
+    # per row, the position among the linear columns of a held linear parameter (−1: none)
+    positions = np.full(k, -1)
+    positions[linear] = np.arange(len(linear))
+    position = np.where(index >= 0, positions[index], -1)
     sets = np.zeros((len(targets), k))
     sse = np.zeros(len(targets))
     fixed_t = (index == denominator) & (denominator >= 0)
@@ -175,20 +183,22 @@ def _solve(spec, independent, targets, weights, index, value, grid, steps):
     # rows with t fixed: one solve
     at = np.flatnonzero(fixed_t)
     if at.size:
-        coefficients, cost = _linear(
-            spec, independent, targets[at], weights[at], index[at], value[at], t_rows[at, None],
-            linear,
+        rows = _rows(
+            spec, independent, targets[at], None if weights is None else weights[at],
+            position[at], value[at],
         )  # fmt: skip
+        coefficients, cost = _linear(spec, independent, rows, t_rows[at, None])
         sets[at[:, None], linear] = coefficients[:, 0]
         sse[at] = cost[:, 0]
         if denominator >= 0:
             sets[at, denominator] = b_of(t_rows[at])
     search = np.flatnonzero(~fixed_t)
     if search.size:
-        t, coefficients, cost = _search(
-            spec, independent, targets[search], weights[search], index[search],
-            value[search], grid, steps, linear,
+        rows = _rows(
+            spec, independent, targets[search], None if weights is None else weights[search],
+            position[search], value[search],
         )  # fmt: skip
+        t, coefficients, cost = _search(spec, independent, rows, grid, steps)
         sets[search[:, None], linear] = coefficients
         sets[search, denominator] = b_of(t)
         sse[search] = cost
@@ -197,18 +207,49 @@ def _solve(spec, independent, targets, weights, index, value, grid, steps):
     return sets, sse
 
 
-def _search(spec, independent, targets, weights, index, value, grid, steps, linear):
+@dataclass(frozen=True)
+class _Rows:
+    """The data sets of one solve: targets (rows × cases), weights (rows × cases, or None: all
+    1), per row the value of its held linear parameter, the linear columns' order with those
+    that depend on B first (`order`, `kv` of them) and the constant columns factored for these
+    data sets (:func:`tvcaero.fit.gram.prepare`)."""
+
+    targets: np.ndarray
+    weights: np.ndarray | None
+    value: np.ndarray
+    order: np.ndarray
+    kv: int
+    prepared: gram.Prepared
+
+
+def _rows(spec, independent, targets, weights, position, value) -> _Rows:
+    """:class:`_Rows` of `targets` (rows × cases) with `weights`, per row the linear column held
+    (its position in ``spec.linear``, −1: none) at `value`."""
+    n = targets.shape[1]
+    alpha, mach = _arguments(independent, n)
+    with np.errstate(invalid="ignore", over="ignore", divide="ignore"):
+        basis = spec.basis(alpha, mach, np.array([[0.5]]))  # any trial: which columns vary
+    order = np.array(sorted(range(len(basis)), key=lambda j: np.ndim(basis[j]) <= 1), int)
+    kv = sum(1 for c in basis if np.ndim(c) > 1)
+    constant = np.array([np.broadcast_to(basis[j], (n,)) for j in order[kv:]], float)
+    split = np.where(position >= 0, np.argsort(order)[position], -1)
+    prepared = gram.prepare(constant.reshape(-1, n), targets, weights, split, value, kv)
+    return _Rows(targets, weights, value, order, kv, prepared)
+
+
+def _search(spec, independent, rows: _Rows, grid, steps):
     """Grid, then golden section on the least point's bracket, then the bracket's ends."""
-    args = (spec, independent, targets, weights, index, value)
-    rows = len(targets)
-    _, cost = _linear(*args, np.broadcast_to(grid, (rows, grid.size)), linear)
+    count = len(rows.targets)
+    if rows.weights is None:  # one design per grid point for every data set
+        cost = gram.shared_sse(_varying(spec, independent, grid, rows), rows.prepared, rows.value)
+    else:
+        cost = _linear(spec, independent, rows, np.broadcast_to(grid, (count, grid.size)))[1]
     best = np.argmin(np.where(np.isfinite(cost), cost, np.inf), axis=1)
     low = grid[np.maximum(best - 1, 0)]
     high = grid[np.minimum(best + 1, grid.size - 1)]
     c = high - _INVERSE_GOLDEN * (high - low)
     d = low + _INVERSE_GOLDEN * (high - low)
-    fc = _linear(*args, c[:, None], linear)[1][:, 0]
-    fd = _linear(*args, d[:, None], linear)[1][:, 0]
+    fc, fd = _linear(spec, independent, rows, np.stack([c, d], axis=1))[1].T
     for _ in range(steps):
         left = fc < fd  # the minimum lies in [low, d]
         high = np.where(left, d, high)
@@ -220,63 +261,64 @@ def _search(spec, independent, targets, weights, index, value, grid, steps, line
             np.where(left, fc, np.nan),
         )
         new = np.where(left, c, d)
-        f_new = _linear(*args, new[:, None], linear)[1][:, 0]
+        f_new = _linear(spec, independent, rows, new[:, None])[1][:, 0]
         fc = np.where(left, f_new, fc)
         fd = np.where(left, fd, f_new)
     middle = np.where(fc < fd, c, d)
     candidates = np.stack([middle, low, high], axis=1)  # the ends: a bound may be the optimum
-    coefficients, cost = _linear(*args, candidates, linear)
+    coefficients, cost = _linear(spec, independent, rows, candidates)
     cost = np.where(np.isfinite(cost), cost, np.inf)
     pick = np.argmin(cost, axis=1)
-    rows_ = np.arange(rows)
+    rows_ = np.arange(count)
     return candidates[rows_, pick], coefficients[rows_, pick], cost[rows_, pick]
 
 
-def _linear(spec, independent, targets, weights, index, value, t, linear):
+def _linear(spec, independent, rows: _Rows, t):
     """The weighted linear least squares at each trial t (rows × trials): the coefficients of
-    the linear parameters (rows × trials × linear) and the sums of squares (rows × trials).
-    A held linear parameter's column times its value is subtracted and the column dropped."""
-    names = spec.parameters
-    shape = (*t.shape, targets.shape[1])
-    columns = _columns(spec, independent, t, targets.shape[1])  # rows × trials × cases × linear
-    y = np.broadcast_to(targets[:, None, :], shape).copy()
-    held_linear = np.array([names[i] in spec.linear if i >= 0 else False for i in index])
-    keep = np.ones((len(targets), len(linear)), bool)
-    for r in np.flatnonzero(held_linear):
-        j = spec.linear.index(names[index[r]])
-        y[r] -= value[r] * columns[r, :, :, j]
-        keep[r, j] = False
-    root = np.sqrt(weights)[:, None, :, None]
-    design = columns * root * keep[:, None, None, :]
-    rhs = y * root[..., 0]
-    norm = np.sqrt(np.einsum("rtnk,rtnk->rtk", design, design))
-    scale = np.where(norm > 0, norm, 1.0)
-    with np.errstate(invalid="ignore", over="ignore"):
-        pseudo = np.linalg.pinv(design / scale[:, :, None, :])
-    coefficients = np.einsum("rtkn,rtn->rtk", pseudo, rhs) / scale
-    residual = np.einsum("rtnk,rtk->rtn", design, coefficients) - rhs
-    cost = np.einsum("rtn,rtn->rt", residual, residual)
-    return coefficients * keep[:, None, :], cost
+    the linear parameters (rows × trials × linear) and the sums of squares (rows × trials), by
+    :func:`tvcaero.fit.gram.solve_rows` with the columns that do not depend on B apart. A held
+    linear parameter's column times its value is moved to the data and its coefficient is 0."""
+    varying = _varying(spec, independent, t, rows)
+    with np.errstate(invalid="ignore", over="ignore", divide="ignore"):
+        coefficients, cost, _ = gram.solve_rows(varying, rows.prepared, rows.weights, rows.value)
+    return coefficients[..., np.argsort(rows.order)], cost
+
+
+def _varying(spec, independent, t, rows: _Rows) -> np.ndarray:
+    """The linear columns that depend on B at each trial t (any shape): t's shape × kv ×
+    cases."""
+    n = rows.targets.shape[1]
+    alpha, mach = _arguments(independent, n)
+    shape = (*np.shape(t), n)
+    if not rows.kv:
+        return np.zeros((*shape[:-1], 0, n))
+    with np.errstate(invalid="ignore", over="ignore", divide="ignore"):
+        basis = spec.basis(alpha, mach, b_of(t)[..., None])
+    return np.stack([np.broadcast_to(basis[j], shape) for j in rows.order[: rows.kv]], axis=-2)
+
+
+def _arguments(independent, n: int):
+    """α and M of the cases (zeros for one the model does not take)."""
+    arguments = {k: np.asarray(v, float) for k, v in independent.items()}
+    return arguments.get("alpha", np.zeros(n)), arguments.get("mach", np.zeros(n))
 
 
 def _columns(spec, independent, t, n: int) -> np.ndarray:
-    """The linear parameters' columns at each trial t (any shape): t's shape × n cases × linear."""
+    """The linear parameters' columns at each trial t (any shape): t's shape × linear × n cases."""
     b = b_of(t)[..., None]
-    arguments = {k: np.asarray(v, float) for k, v in independent.items()}
-    alpha = arguments.get("alpha", np.zeros(n))
-    mach = arguments.get("mach", np.zeros(n))
+    alpha, mach = _arguments(independent, n)
     shape = (*np.shape(t), n)
-    return np.stack([np.broadcast_to(c, shape) for c in spec.basis(alpha, mach, b)], axis=-1)
+    return np.stack([np.broadcast_to(c, shape) for c in spec.basis(alpha, mach, b)], axis=-2)
 
 
 def conditional(spec: ModelSpec, independent: Mapping[str, np.ndarray], data, t):
     """The unweighted least squares of `spec`'s linear parameters to `data` with its
     denominator parameter at B = 1/t − 1, at each trial of `t` (1-D): the coefficients (trials
     × linear, ``spec.linear`` order), the sums of squares (trials) and the diagonal of
-    (XᵀX)⁻¹ (trials × linear), X the design at t; the columns are scaled to unit norm for the
-    pseudo-inverse, as in the solves."""
+    (XᵀX)⁻¹ (trials × linear), X the design at t; by the pseudo-inverse of the design with its
+    columns scaled to unit norm (one data set: an SVD per trial costs little here)."""
     data = np.asarray(data, float)
-    design = _columns(spec, independent, np.asarray(t, float), data.size)
+    design = _columns(spec, independent, np.asarray(t, float), data.size).swapaxes(-1, -2)
     norm = np.linalg.norm(design, axis=1)  # trials × linear
     scale = np.where(norm > 0, norm, 1.0)
     with np.errstate(invalid="ignore", over="ignore"):

@@ -21,6 +21,13 @@ re-solve's, and a row whose gap exceeds :data:`GAP_TOLERANCE` has not converged 
 silently used as an optimum). A parameter held at a value (a profile) is removed from the linear
 solve (its column times the value subtracted from the data) or, for B, fixes t. Weights (0 for
 a case left out, the count of a case drawn twice) multiply the squared residuals.
+
+The linear solves are :mod:`tvcaero.fit.gram`'s: orthogonal projections off the columns that do
+not depend on B, factored once per solve, and for the grid one design per grid point shared by
+every data set of uniform weight. 45 golden steps shrink the coarse bracket (at most 0.02 wide)
+below 1e-11, 55 the tight one (0.005) below 1e-13: past the width over which S(t) changes by
+more than its rounding (about 1e-14 relative; its optimum's t is fixed to a few 1e-6 of its
+standard error).
 """
 
 from __future__ import annotations
@@ -304,11 +311,11 @@ def _arguments(independent, n: int):
 
 
 def _columns(spec, independent, t, n: int) -> np.ndarray:
-    """The linear parameters' columns at each trial t (any shape): t's shape × linear × n cases."""
+    """The linear parameters' columns at each trial t (any shape): t's shape × n cases × linear."""
     b = b_of(t)[..., None]
     alpha, mach = _arguments(independent, n)
     shape = (*np.shape(t), n)
-    return np.stack([np.broadcast_to(c, shape) for c in spec.basis(alpha, mach, b)], axis=-2)
+    return np.stack([np.broadcast_to(c, shape) for c in spec.basis(alpha, mach, b)], axis=-1)
 
 
 def conditional(spec: ModelSpec, independent: Mapping[str, np.ndarray], data, t):
@@ -318,7 +325,7 @@ def conditional(spec: ModelSpec, independent: Mapping[str, np.ndarray], data, t)
     (XᵀX)⁻¹ (trials × linear), X the design at t; by the pseudo-inverse of the design with its
     columns scaled to unit norm (one data set: an SVD per trial costs little here)."""
     data = np.asarray(data, float)
-    design = _columns(spec, independent, np.asarray(t, float), data.size).swapaxes(-1, -2)
+    design = _columns(spec, independent, np.asarray(t, float), data.size)
     norm = np.linalg.norm(design, axis=1)  # trials × linear
     scale = np.where(norm > 0, norm, 1.0)
     with np.errstate(invalid="ignore", over="ignore"):

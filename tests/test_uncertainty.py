@@ -329,6 +329,66 @@ def test_boundary_factors_match_a_bounded_solver(monkeypatch):
             assert factors[0] > 1.4 and factors[3] > 1.3
 
 
+def test_chunked_normal_draws_are_the_one_call_stream():
+    """The premise of boundary_factors' chunks: numpy's Generator.standard_normal over chunks
+    of rows (uneven, the last one short) continues one stream, equal to a single call of the
+    whole matrix (the same numbers, bit for bit)."""
+    whole = np.random.default_rng(uncertainty.BOUNDARY_SEED).standard_normal((1000, 37))
+    for rows in (1, 7, 333, 1000):
+        rng = np.random.default_rng(uncertainty.BOUNDARY_SEED)
+        chunks = [rng.standard_normal((min(rows, 1000 - s), 37)) for s in range(0, 1000, rows)]
+        assert np.array_equal(np.concatenate(chunks), whole), rows
+
+
+def test_boundary_factors_equal_explicit_residuals(monkeypatch):
+    """boundary_factors works on the draws' k-dimensional projection (QR of the scaled
+    Jacobian) in chunks; here the same factors from the whole error matrix at once, each sum of
+    squares an explicit residual of lstsq on the unscaled columns: a random problem of 40 cases
+    and 5 parameters (columns of norms 1e-3 to 1e3, B the third, its estimate correlated −0.98
+    with the first's),
+    chunks of 7 draws, B's truth at 0 and at 0.8 of its standard error. The factors agree to
+    1e-9 relative, and four of the eight differ from 1 (the comparison can fail)."""
+    draws, n, k, b = 3000, 40, 5, 2
+    monkeypatch.setattr(uncertainty, "BOUNDARY_DRAWS", draws)
+    monkeypatch.setattr(uncertainty, "BOUNDARY_CHUNK", 7 * n + 3)
+    rng = np.random.default_rng(3)
+    mixing = np.eye(k) + 2.0 * rng.standard_normal((k, k))
+    jacobian = rng.standard_normal((n, k)) @ mixing * np.logspace(-3, 3, k)
+    fitted = 1.0 + rng.uniform(0.0, 2.0, n)
+    scatter = 0.02
+    errors = np.random.default_rng(uncertainty.BOUNDARY_SEED).standard_normal((draws, n))
+    errors *= scatter * fitted
+    inverse = np.linalg.inv(jacobian.T @ jacobian)
+    se_b = math.sqrt((inverse @ (jacobian.T * (scatter * fitted) ** 2) @ jacobian @ inverse)[b, b])
+
+    def residual(columns, y):
+        x = jacobian[:, columns]
+        coefficients = np.linalg.lstsq(x, y.T, rcond=None)[0] if columns else np.zeros((0, draws))
+        return np.sum((y.T - x @ coefficients) ** 2, axis=0), coefficients
+
+    def sse(columns, bounded, lowest):
+        plain, coefficients = residual(columns, errors)
+        if not bounded:
+            return plain
+        below = coefficients[columns.index(b)] < -lowest
+        at_zero = residual([j for j in columns if j != b], errors + lowest * jacobian[:, b])[0]
+        return np.where(below, at_zero, plain)
+
+    moved = 0
+    for lowest in (0.0, 0.8 * se_b):
+        every = list(range(k))
+        expected = np.ones(k)
+        for p in (j for j in every if j != b):
+            rest = [j for j in every if j != p]
+            plain = sse(rest, False, lowest) / sse(every, False, lowest) - 1
+            ratio = sse(rest, True, lowest) / sse(every, True, lowest) - 1
+            expected[p] = np.quantile(ratio, 0.95) / np.quantile(plain, 0.95)
+        factors = boundary_factors(jacobian, fitted, b, lowest, scatter)
+        assert factors == pytest.approx(np.maximum(expected, 1.0), rel=1e-9, abs=0), lowest
+        moved += int(np.sum(factors > 1.0))
+    assert moved >= 3
+
+
 def test_bound_factor_is_the_mixture_at_the_bound_and_one_far_from_it():
     """At δ = 0 the factor is F₀.₉₀(1, ν)/F₀.₉₅(1, ν) (the ½χ²₀ + ½χ²₁ of Self & Liang 1987 on
     Student-t errors), 1 from δ = t₀.₉₇₅(ν) on; between, the 95 % quantile of the ratio

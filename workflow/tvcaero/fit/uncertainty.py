@@ -351,43 +351,65 @@ def _boundary_limits(spec, independent, data, values, bounds, ratio, limits):
 
 
 #: Draws of the linearised model of :func:`boundary_factors` (a fixed seed: the same inputs give
-#: the same intervals).
-BOUNDARY_DRAWS, BOUNDARY_SEED = 20_000, 1987
+#: the same intervals), and how many of their normal numbers it holds at a time (8 MB: its
+#: memory does not grow with BOUNDARY_DRAWS × cases).
+BOUNDARY_DRAWS, BOUNDARY_SEED, BOUNDARY_CHUNK = 20_000, 1987, 1 << 20
 
 
 def boundary_factors(jacobian, fitted, b, lowest, scatter) -> np.ndarray:
     """Per parameter, how much the bound B ≥ 0 (B column `b` of the `jacobian`, cases ×
-    parameters, at the optimum) raises the 95 % quantile of its likelihood ratio: in the
-    linearised model at the optimum with its B at `lowest` and errors of relative standard
-    deviation `scatter` (Var y = σ²f², f `fitted`; :data:`BOUNDARY_DRAWS` draws), the 95 %
-    quantile of R = S(θ_p true)/S(θ̂) − 1 with B ≥ 0 over that without the bound (the least
-    squares with one inequality in closed form: the unconstrained solve, and where it has
+    parameters, at the optimum; JᵀJ nonsingular) raises the 95 % quantile of its likelihood
+    ratio: in the linearised model at the optimum with its B at `lowest` and errors of relative
+    standard deviation `scatter` (Var y = σ²f², f `fitted`; :data:`BOUNDARY_DRAWS` draws), the
+    95 % quantile of R = S(θ_p true)/S(θ̂) − 1 with B ≥ 0 over that without the bound (the
+    least squares with one inequality in closed form: the unconstrained solve, and where it has
     B < 0, the solve with B at 0). Near a bound the ratio's null distribution is not the
     F-test's (Self & Liang, JASA 82, 1987, 605–610): a parameter correlated with B has a
     heavier one (the Kármán–Tsien C_M's A and D, truth B = 0: about 1.6 times), a 1 where no
-    draw reaches the bound; B's own is 1 (:func:`_bound_factor` calibrates it)."""
+    draw reaches the bound; B's own is 1 (:func:`_bound_factor` calibrates it).
+
+    Every sum of squares is that of a residual after projecting a draw's errors e (or
+    e + lowest·J_b, the data at B = 0) onto some of J's columns, which all lie in the span of Q,
+    J·diag(1/|J_j|) = QR (thin QR). So a draw is kept only as q = Qᵀe (k numbers) and
+    |e − Qq|² (its part outside that span, the same for every subset), computed over chunks of
+    the seeded stream (:data:`BOUNDARY_CHUNK` numbers at a time; the same numbers as one call):
+    with a subset's s columns of R factored R_S = PU (a k × k QR, B's column last), S is
+    |e − Qq|² plus the squares of the last k − s entries of Pᵀq, and B's coefficient is entry s
+    of Pᵀq over U_ss (B's own, that over |J_b|). That is the residual sum of squares of a linear
+    least squares, |e|² − mᵀG⁻¹m (m = X_Sᵀe, G = X_SᵀX_S), computed by orthogonal
+    transformations (Golub & Van Loan, *Matrix Computations*, 4th ed., 2013, Sec. 5.3; Björck,
+    *Numerical Methods for Least Squares Problems*, 1996) rather than from the normal
+    equations, whose condition is the square of the scaled J's (up to 1e14 where
+    :func:`_boundary_limits` computes them)."""
     k = jacobian.shape[1]
     scale = np.linalg.norm(jacobian, axis=0)
-    columns = jacobian / scale
-    errors = np.random.default_rng(BOUNDARY_SEED).standard_normal((BOUNDARY_DRAWS, fitted.size))
-    errors *= scatter * fitted
-    at_bound = errors + lowest * jacobian[:, b]  # the data less B's column at B = 0
+    basis, triangle = np.linalg.qr(jacobian / scale)
+    sigma = scatter * fitted
+    rng = np.random.default_rng(BOUNDARY_SEED)
+    rows = max(1, BOUNDARY_CHUNK // fitted.size)
+    inside, outside = np.empty((BOUNDARY_DRAWS, k)), np.empty(BOUNDARY_DRAWS)
+    for start in range(0, BOUNDARY_DRAWS, rows):
+        part = slice(start, min(start + rows, BOUNDARY_DRAWS))
+        errors = rng.standard_normal((part.stop - start, fitted.size))  # one stream, in chunks
+        errors *= sigma
+        inside[part] = errors @ basis
+        errors -= inside[part] @ basis.T
+        outside[part] = np.einsum("dn,dn->d", errors, errors)
+    at_bound = inside + lowest * scale[b] * triangle[:, b]  # Qᵀ(e + lowest·J_b): B at 0
 
     def sse(keep, bounded):
-        x = columns[:, keep]
-        u = errors @ np.linalg.pinv(x).T
-        r = errors - u @ x.T
-        out = np.einsum("dn,dn->d", r, r)
+        s = len(keep)  # keep ends with b
+        rotation, upper = np.linalg.qr(triangle[:, keep], mode="complete")
+        w = inside @ rotation
+        out = outside + np.einsum("dk,dk->d", w[:, s:], w[:, s:])
         if not bounded:
             return out
-        rest = [j for j in keep if j != b]
-        x = columns[:, rest]
-        r = at_bound - (at_bound @ np.linalg.pinv(x).T) @ x.T
-        below = u[:, keep.index(b)] * (1.0 / scale[b]) < -lowest
-        return np.where(below, np.einsum("dn,dn->d", r, r), out)
+        w = at_bound @ rotation  # the columns but B's: the first s − 1 of the rotation
+        below = (inside @ rotation[:, s - 1]) / (upper[s - 1, s - 1] * scale[b]) < -lowest
+        return np.where(below, outside + np.einsum("dk,dk->d", w[:, s - 1 :], w[:, s - 1 :]), out)
 
     factors = np.ones(k)
-    every = list(range(k))
+    every = [j for j in range(k) if j != b] + [b]
     free, bounded = sse(every, False), sse(every, True)
     for p in range(k):
         if p == b:

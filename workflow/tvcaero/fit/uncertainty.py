@@ -371,8 +371,9 @@ def boundary_factors(jacobian, fitted, b, lowest, scatter) -> np.ndarray:
     Every sum of squares is that of a residual after projecting a draw's errors e (or
     e + lowest·J_b, the data at B = 0) onto some of J's columns, which all lie in the span of Q,
     J·diag(1/|J_j|) = QR (thin QR). So a draw is kept only as q = Qᵀe (k numbers) and
-    |e − Qq|² (its part outside that span, the same for every subset), computed over chunks of
-    the seeded stream (:data:`BOUNDARY_CHUNK` numbers at a time; the same numbers as one call):
+    |e − Qq|² = |e|² − |q|² (its part outside that span, the same for every subset; |q|² is
+    on average k/n of |e|², so the difference loses little), computed over chunks of the
+    seeded stream (:data:`BOUNDARY_CHUNK` numbers at a time; the same numbers as one call):
     with a subset's s columns of R factored R_S = PU (a k × k QR, B's column last), S is
     |e − Qq|² plus the squares of the last k − s entries of Pᵀq, and B's coefficient is entry s
     of Pᵀq over U_ss (B's own, that over |J_b|). That is the residual sum of squares of a linear
@@ -393,8 +394,8 @@ def boundary_factors(jacobian, fitted, b, lowest, scatter) -> np.ndarray:
         errors = rng.standard_normal((part.stop - start, fitted.size))  # one stream, in chunks
         errors *= sigma
         inside[part] = errors @ basis
-        errors -= inside[part] @ basis.T
         outside[part] = np.einsum("dn,dn->d", errors, errors)
+    outside -= np.einsum("dk,dk->d", inside, inside)  # |e|² − |q|²: Q's columns orthonormal
     at_bound = inside + lowest * scale[b] * triangle[:, b]  # Qᵀ(e + lowest·J_b): B at 0
 
     def sse(keep, bounded):

@@ -405,9 +405,9 @@ def boundary_factors(jacobian, fitted, b, lowest, scatter) -> np.ndarray:
         out = outside + np.einsum("dk,dk->d", w[:, s:], w[:, s:])
         if not bounded:
             return out
-        w = at_bound @ rotation  # the columns but B's: the first s − 1 of the rotation
-        below = (inside @ rotation[:, s - 1]) / (upper[s - 1, s - 1] * scale[b]) < -lowest
-        return np.where(below, outside + np.einsum("dk,dk->d", w[:, s - 1 :], w[:, s - 1 :]), out)
+        below = w[:, s - 1] / (upper[s - 1, s - 1] * scale[b]) < -lowest  # B̂ < 0
+        v = at_bound @ rotation  # the columns but B's: the first s − 1 of the rotation
+        return np.where(below, outside + np.einsum("dk,dk->d", v[:, s - 1 :], v[:, s - 1 :]), out)
 
     factors = np.ones(k)
     every = [j for j in range(k) if j != b] + [b]

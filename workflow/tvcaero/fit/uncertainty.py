@@ -615,7 +615,7 @@ def bootstrap(
     fitted = evaluate_many(spec, independent, start[None, :])[0]
     high = np.array([bounds[p][1] for p in spec.parameters])
     jacobian = _jacobian(spec, independent, start[None, :], fitted[None, :], high)[0].T
-    leverage = np.einsum("nk,kn->n", jacobian, np.linalg.pinv(jacobian))
+    leverage = _leverage(jacobian)
     if pool is None:
         pool = (leverage > 1e-12) & (fitted != 0)
     pool = pool & (fitted != 0)
@@ -635,6 +635,24 @@ def bootstrap(
         )
         convergence = projection.Convergence(size, unconverged, None)
     return Ensemble(tuple(spec.parameters), sets, seed=seed), convergence
+
+
+#: The numerical rank of a forward-difference Jacobian: its columns carry a relative error of
+#: about √ε (the step is √ε of the parameter; Nocedal & Wright 2006, Sec. 8.1), so a singular
+#: value of the unit-scaled columns below this share of the largest is that error, not data.
+_JACOBIAN_RANK_TOLERANCE = 1e-7
+
+
+def _leverage(jacobian) -> np.ndarray:
+    """The leverages h_ii (cases) of a forward-difference `jacobian` (cases × parameters): the
+    squared rows of U over its numerical rank (:data:`_JACOBIAN_RANK_TOLERANCE`, on the
+    unit-scaled columns). Without the cut, a direction the data do not determine (B along C_M's
+    valley towards B_MAX, whose column is rounding) gave some case a leverage of 1 and its
+    resampled residual a factor 1e6."""
+    scale = np.linalg.norm(jacobian, axis=0)
+    u, s, _ = np.linalg.svd(jacobian / np.where(scale > 0, scale, 1.0), full_matrices=False)
+    rank = int(np.sum(s > s[0] * _JACOBIAN_RANK_TOLERANCE)) if s.size and s[0] > 0 else 0
+    return np.sum(u[:, :rank] ** 2, axis=1)
 
 
 def refit_many(

@@ -639,20 +639,18 @@ def bootstrap(
 
 #: The numerical rank of a forward-difference Jacobian: its columns carry a relative error of
 #: about √ε (the step is √ε of the parameter; Nocedal & Wright 2006, Sec. 8.1), so a singular
-#: value of the unit-scaled columns below this share of the largest is that error, not data.
+#: value below this share of the largest is that error, not data.
 _JACOBIAN_RANK_TOLERANCE = 1e-7
 
 
 def _leverage(jacobian) -> np.ndarray:
-    """The leverages h_ii (cases) of a forward-difference `jacobian` (cases × parameters): the
-    squared rows of U over its numerical rank (:data:`_JACOBIAN_RANK_TOLERANCE`, on the
-    unit-scaled columns). Without the cut, a direction the data do not determine (B along C_M's
-    valley towards B_MAX, whose column is rounding) gave some case a leverage of 1 and its
-    resampled residual a factor 1e6."""
-    scale = np.linalg.norm(jacobian, axis=0)
-    u, s, _ = np.linalg.svd(jacobian / np.where(scale > 0, scale, 1.0), full_matrices=False)
-    rank = int(np.sum(s > s[0] * _JACOBIAN_RANK_TOLERANCE)) if s.size and s[0] > 0 else 0
-    return np.sum(u[:, :rank] ** 2, axis=1)
+    """The leverages h_ii (cases) of a forward-difference `jacobian` (cases × parameters), J·J⁺
+    over its numerical rank (:data:`_JACOBIAN_RANK_TOLERANCE`; the same arithmetic as the full
+    pseudo-inverse where no singular value is cut). Without the cut, a direction the data do
+    not determine (B along C_M's valley towards B_MAX, whose column is rounding) gave some case
+    a leverage of 1 and its resampled residual a factor 1e6."""
+    pseudo = np.linalg.pinv(jacobian, rcond=_JACOBIAN_RANK_TOLERANCE)
+    return np.einsum("nk,kn->n", jacobian, pseudo)
 
 
 def refit_many(

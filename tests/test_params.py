@@ -8,7 +8,7 @@ from dataclasses import dataclass
 from conftest import ROOT
 from tvcaero.settings.config import load_settings
 from tvcaero.settings.configfile import read_config
-from tvcaero.settings.params import from_plain, to_plain
+from tvcaero.settings.params import digest, from_plain, to_plain
 
 
 @dataclass(frozen=True)
@@ -46,3 +46,27 @@ def test_shipped_settings_round_trip():
     settings = load_settings(config, locator)
     plain = json.loads(json.dumps(to_plain(settings)))
     assert from_plain(type(settings), plain) == settings
+
+
+def test_digest_changes_exactly_when_the_data_does():
+    """The digest that stands for the case entries in the reduce rule's params is SHA-256 of
+    the sorted-key compact JSON (computed here by hand), so it does not depend on the dicts'
+    order but does change with one case's pressure."""
+    import hashlib
+
+    entries = {
+        "b": {"state": {"pressure": 101325.0, "mach": 0.4}, "exports": ["b.frp"]},
+        "a": {"state": {"pressure": 101325.0, "mach": 0.2}, "exports": ["a.frp"]},
+    }
+    text = (
+        '{"a":{"exports":["a.frp"],"state":{"mach":0.2,"pressure":101325.0}},'
+        '"b":{"exports":["b.frp"],"state":{"mach":0.4,"pressure":101325.0}}}'
+    )
+    assert digest(entries) == hashlib.sha256(text.encode()).hexdigest()
+    assert digest(dict(reversed(entries.items()))) == digest(entries)
+    changed = json.loads(json.dumps(entries))
+    changed["b"]["state"]["pressure"] = 101000.0
+    assert digest(changed) != digest(entries)
+    assert digest(_Inner((1.0, 2.0, 3.0), ["x"])) == digest(
+        {"point": [1.0, 2.0, 3.0], "names": ["x"]}
+    )

@@ -298,6 +298,22 @@ def test_changed_manifest_row_reruns_only_that_case(run_copy):
     assert _reduced_cases(directory) == "18 cases: 1 reduced, 17 unchanged"
 
 
+def test_changed_freestream_default_reruns_every_case(run_copy):
+    """The config's freestream fills the manifest's blank pressure: a new default changes every
+    case's state but neither the manifest nor an export, so only the reduce rule's params (the
+    digest of the case entries, workflow/rules/products.smk) can tell Snakemake: it reruns the
+    reduction for that reason, and every case is reduced again."""
+    directory = run_copy
+    config = directory / "config.yaml"
+    config.write_text(config.read_text().replace("pressure: 101325 Pa", "pressure: 101000 Pa"))
+    dry_run = snakemake(directory, "--dry-run").stdout
+    reduce_job = re.search(r"^(?:local)?checkpoint reduce:\n(?:    .*\n)+", dry_run, flags=re.M)
+    assert reduce_job, dry_run
+    assert "reason: Params have changed since last execution" in reduce_job.group(0), dry_run
+    assert _planned_jobs(directory) == AGGREGATE_JOBS
+    assert _reduced_cases(directory) == "18 cases: 18 reduced, 0 unchanged"
+
+
 def test_same_value_in_other_units_reruns_nothing(run_copy):
     """72 in² is 0.5 ft²: the reduction's params are in SI, so no case is reduced again (and
     nothing else runs: tests/test_config.py)."""

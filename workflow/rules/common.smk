@@ -14,7 +14,7 @@ try:
     from tvcaero.workarounds.exitgc import leave_objects_to_exit
     from tvcaero.products.drawer import stop_pool as stop_figure_pool
     from tvcaero.products.names import FIGURE_FORMATS, FIGURES, FIT_FILES, TABLE_FILES
-    from tvcaero.settings.params import from_plain, to_plain
+    from tvcaero.settings.params import digest, from_plain, to_plain
     from tvcaero.pipeline.steps import (
         convergence_figure_step,
         figures_step,
@@ -62,7 +62,8 @@ with stop_on_bad_input():  # a bad config or manifest: its message, last, no tra
         CASES = {case.id: case for case in manifest_cases(CFD_SETUP)}
 
 
-# Each case's manifest entry, its files and its state: what the reduce job reduces.
+# Each case's manifest entry, its files and its state: what the reduce job reduces (its params
+# hold only their digest: workflow/rules/products.smk).
 CASE_PARAMS = case_entries(CASES.values(), SETTINGS.freestream)
 
 

@@ -35,7 +35,11 @@ checkpoint reduce:
         mem_mb=reduce_memory_mb,
         runtime=15,  # minutes
     params:
-        cases=CASE_PARAMS,
+        # the digest of every case's entry (file, exports, state), not the entries: Snakemake
+        # records each param as text in .snakemake/metadata for each output (0.48 MB each at
+        # 1,800 cases); the job reads CASE_PARAMS from the Snakefile's globals, which a job
+        # run in a process of its own (profiles/slurm) computes again from the same manifest
+        cases=digest(CASE_PARAMS),
         cache=CASE_CACHE,
         # the typed settings as plain data (tvcaero.settings.params), rebuilt in the job
         settings=to_plain(SETTINGS.products.reduction),
@@ -44,7 +48,7 @@ checkpoint reduce:
         run_step(
             log[0],
             reduce_cases_step,
-            params.cases,
+            CASE_PARAMS,
             output.records,
             output.histories,
             settings=from_plain(ReductionSettings, params.settings),

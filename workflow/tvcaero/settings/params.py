@@ -5,12 +5,15 @@ Snakemake compares a rule's params between runs (a changed value reruns the rule
 them to the job's script, so they must be plain data: dicts, lists, strings, numbers, booleans
 and None. The library takes and returns frozen dataclasses (:mod:`tvcaero.settings.config`). A rule
 passes ``to_plain(value)``; its script calls ``from_plain(Type, sm.params.x)``. Nothing else
-converts between the two.
+converts between the two. Data too large to record as a param (every case's manifest entry)
+crosses as its :func:`digest` instead.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import hashlib
+import json
 import types
 import typing
 from functools import cache
@@ -29,6 +32,16 @@ def to_plain(value: Any) -> Any:
     if isinstance(value, list | tuple):
         return [to_plain(item) for item in value]
     return value
+
+
+def digest(value: Any) -> str:
+    """SHA-256 (hex) of the canonical JSON (sorted keys, no spaces) of ``to_plain(value)``: the
+    param of data too large for Snakemake to record (it stores each param as text in
+    ``.snakemake/metadata``, once per output), which changes exactly when the data does, so that
+    Snakemake's params trigger still reruns the rule; the ``run:`` block reads the data itself
+    from the Snakefile's globals."""
+    text = json.dumps(to_plain(value), sort_keys=True, separators=(",", ":"))
+    return hashlib.sha256(text.encode()).hexdigest()
 
 
 def from_plain(kind: type[T] | Any, data: Any) -> T:

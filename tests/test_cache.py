@@ -308,11 +308,12 @@ def test_cache_key_follows_paths_within_the_case_not_where_the_case_is(tmp_path)
     and moving the whole case folder keeps the key (the record does not depend on it)."""
     from tvcaero.example.openfoam import openfoam_case_files
     from tvcaero.example.table2 import example_cases
-    from tvcaero.pipeline.steps import _cache_key
+    from tvcaero.files import sha256
+    from tvcaero.pipeline.steps import _CaseKeys
 
     def key_of(folder: Path) -> str:
-        exports = sorted(str(p) for p in folder.rglob("*.dat"))
-        return _cache_key({"exports": exports, "state": {"mach": 0.3}}, {})
+        digests = {str(p): sha256(p) for p in folder.rglob("*.dat")}
+        return _CaseKeys({}).of({"mach": 0.3}, digests)
 
     case = tmp_path / "a" / "case"
     for name, text in openfoam_case_files(example_cases()[0]).items():

@@ -61,9 +61,10 @@ def reduce_cases_step(
 
     store = RecordCache(cache)
     records, case_histories, problems, keys, reduced = [], {}, [], [], 0
-    plain_settings = to_plain(settings)
+    case_keys = _CaseKeys(to_plain(settings))
     for case, entry in sorted(cases.items()):
-        key = _cache_key(entry, plain_settings)
+        digests = {path: sha256(path) for path in entry["exports"]}
+        key = case_keys.of(entry["state"], digests)
         keys.append(key)
         content = store.get(key)
         if content is None:
@@ -74,6 +75,7 @@ def reduce_cases_step(
                     file=entry["file"],
                     state=entry["state"],
                     settings=settings,
+                    digests=digests,
                 )
             except TvcaeroError as e:
                 problems.append(str(e))
@@ -121,36 +123,53 @@ def reduce_cases_step(
 _RECORD_LAYOUT = 3
 
 
-def _cache_key(entry: dict, settings: Any) -> str:
-    """SHA-256 of everything a case's record is derived from: its exports' paths within the
-    case (from their common folder, so moving a case keeps its key, but renaming an OpenFOAM
-    time directory, which is a restart's start time, does not) and bytes, its state, the
-    settings (their plain form, :func:`tvcaero.settings.params.to_plain`), the tvcaero version and
-    the record layout."""
-    import hashlib
-    import os
+class _CaseKeys:
+    """The cache keys of one reduction's cases: the SHA-256 of everything a case's record is
+    derived from. First what every case shares, encoded and hashed once: the settings (their
+    plain form, :func:`tvcaero.settings.params.to_plain`), the tvcaero version and the record
+    layout; then the case's own: its exports' paths within the case (from their common folder,
+    so moving a case keeps its key, but renaming an OpenFOAM time directory, which is a
+    restart's start time, does not) and bytes, and its state."""
 
-    from tvcaero.version import version
+    def __init__(self, settings: Any) -> None:
+        import hashlib
 
-    exports = sorted(entry["exports"])
-    common = os.path.commonpath([os.path.dirname(os.path.abspath(p)) for p in exports])
-    files = [
-        (Path(os.path.relpath(os.path.abspath(p), common)).as_posix(), sha256(p)) for p in exports
-    ]
-    content = json.dumps(
-        [files, entry["state"], settings, version(), _RECORD_LAYOUT], sort_keys=True
-    )
-    return hashlib.sha256(content.encode()).hexdigest()
+        from tvcaero.version import version
+
+        shared = json.dumps([settings, version(), _RECORD_LAYOUT], sort_keys=True)
+        self._shared = hashlib.sha256(shared.encode())
+
+    def of(self, state: dict, digests: Mapping[str, str]) -> str:
+        """The key of the case in `state` whose exports have the SHA-256 `digests` (path →
+        digest)."""
+        import os
+
+        absolute = {os.path.abspath(path): digest for path, digest in digests.items()}
+        common = os.path.commonpath([os.path.dirname(path) for path in absolute])
+        files = sorted(
+            (Path(os.path.relpath(path, common)).as_posix(), digest)
+            for path, digest in absolute.items()
+        )
+        key = self._shared.copy()
+        key.update(json.dumps([files, state], sort_keys=True).encode())
+        return key.hexdigest()
 
 
 def reduce_case_record(
-    exports: Sequence[str], *, case: str, file: str, state: dict, settings: ReductionSettings
+    exports: Sequence[str],
+    *,
+    case: str,
+    file: str,
+    state: dict,
+    settings: ReductionSettings,
+    digests: Mapping[str, str] | None = None,
 ) -> tuple[CaseRecord, dict[str, dict]]:
     """One case's record (loads, coefficients, convergence verdict and window statistics) from
     its exports (Forces reports, transcripts, report files): its files read
     (:func:`tvcaero.cases.readers.read_case`), reduced (:func:`tvcaero.cases.reduce.reduce_case`);
     and the window statistics with their histories
-    (:func:`tvcaero.cases.caserecord.histories_of`)."""
+    (:func:`tvcaero.cases.caserecord.histories_of`). `digests` are the exports' SHA-256 (path →
+    digest) when the caller has them (the cache key's), else they are read here."""
     import dataclasses
 
     from tvcaero.cases.caserecord import CaseRecord, WindowSummary, histories_of
@@ -169,7 +188,7 @@ def reduce_case_record(
     record = CaseRecord(
         case=case,
         file=file,
-        sha256=_combined_sha256(exports),
+        sha256=_combined_sha256(digests or {path: sha256(path) for path in exports}),
         state=flight,
         loads=dataclasses.replace(result, tables_used=used),
         converged=converged(stats, settings.convergence),
@@ -187,13 +206,15 @@ def _within_case(where: str, exports: Sequence[str]) -> str:
     return f"{names.get(path, path)}{separator}{line}"
 
 
-def _combined_sha256(exports: Sequence[str]) -> str:
-    """SHA-256 of the one export, or of the sorted (name, SHA-256) list of a case folder's files."""
-    if len(exports) == 1:
-        return sha256(exports[0])
+def _combined_sha256(digests: Mapping[str, str]) -> str:
+    """SHA-256 of the one export, or of the sorted (name, SHA-256) list of a case folder's files,
+    from the exports' SHA-256 `digests` (path → digest)."""
+    if len(digests) == 1:
+        (digest,) = digests.values()
+        return digest
     import hashlib
 
-    listing = "".join(f"{Path(p).name}\t{sha256(p)}\n" for p in sorted(exports))
+    listing = "".join(f"{Path(p).name}\t{digests[p]}\n" for p in sorted(digests))
     return hashlib.sha256(listing.encode()).hexdigest()
 
 

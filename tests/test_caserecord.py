@@ -93,17 +93,20 @@ def test_the_runs_records_match_the_schema_and_hold_no_histories(finished_run):
 @pytest.mark.parametrize(
     ("damage", "where"),
     [
-        (lambda data: data[3].pop("CL"), r"at \[3\]: 'CL' is a required property"),
-        (lambda data: data[0].update(mach="0.3"), r"at \[0\]\['mach'\]: '0.3' is not of type"),
-        (lambda data: data[5].update(extra=1), r"at \[5\]: Additional properties"),
-        (lambda data: data[1].update(sha256="x"), r"at \[1\]\['sha256'\]"),
+        (lambda data: data[3].pop("CL"), r"data\[3\] must contain \['CL'\]"),
+        (lambda data: data[0].update(mach="0.3"), r"data\[0\]\.mach must be number"),
+        (lambda data: data[2].update(CL=True), r"data\[2\]\.CL must be number"),
+        (lambda data: data[4].update(mach=0), r"data\[4\]\.mach must be bigger than 0"),
+        (lambda data: data[5].update(extra=1), r"data\[5\] must not contain \{'extra'\}"),
+        (lambda data: data[1].update(sha256="x"), r"data\[1\]\.sha256 must match pattern"),
     ],
 )
 def test_a_damaged_cases_file_names_itself_the_record_and_the_fault(
     finished_run, tmp_path, damage, where
 ):
-    """A record without CL, a Mach given as text, an unknown field, a malformed digest: each
-    stops reading with the file, the record's index and field, and what to do."""
+    """A record without CL, a Mach given as text, a boolean for a number, a Mach of 0 (the
+    schema's exclusive minimum), an unknown field, a malformed digest: each stops reading with
+    the file, the record's index and field, and what to do."""
     data = json.loads((finished_run / "build" / "cases.json").read_text())
     damage(data)
     path = tmp_path / "cases.json"

@@ -4,11 +4,12 @@ that has imported the drawing modules: a speed device.
 The figures jobs run in threads of the Snakemake process (``run:`` rules under
 ``--force-use-threads``), after the reduction and the fit. Importing matplotlib (with
 :mod:`tvcaero.products.figures`) costs about as much as drawing, so :func:`start_pool` starts the
-pool before the jobs run (the workflow's ``onstart``): the forkserver, a new interpreter, imports
-:mod:`tvcaero.products.figures` while the Snakemake process reduces and fits, and the workers forked
-from it have the modules at once. A pool forked from the Snakemake process itself could copy
-a lock another of its threads holds (the jobs' threads, Snakemake's own); the forkserver is a
-single-threaded process of its own.
+pool before the jobs run (the workflow's ``onstart``), in a thread so that the jobs need not wait
+for it: the forkserver, a new interpreter, imports :mod:`tvcaero.products.figures` while the
+Snakemake process reduces and fits, and the workers forked from it have the modules at once.
+A pool forked from the Snakemake process itself could copy a lock another of its threads holds
+(the jobs' threads, Snakemake's own); the forkserver is a single-threaded process of its own,
+started by fork and exec (safe from any thread).
 
 A worker that starts prepares ``__main__`` as its parent's (:mod:`multiprocessing.spawn`):
 nothing to do for ``python -m snakemake`` (a package's ``__main__``), but the console script
@@ -31,7 +32,7 @@ import multiprocessing
 import sys
 import threading
 from collections.abc import Iterator, Sequence
-from concurrent.futures import Executor, ProcessPoolExecutor
+from concurrent.futures import Executor, Future, ProcessPoolExecutor
 from contextlib import contextmanager
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -47,7 +48,8 @@ if TYPE_CHECKING:
 #: The modules the figures' workers import before their first task.
 PRELOAD = ("tvcaero.products.figures",)
 
-_started: ProcessPoolExecutor | None = None
+#: The started pool (:func:`start_pool`), once a thread of its own has started it.
+_started: Future[ProcessPoolExecutor] | None = None
 _lock = threading.Lock()
 
 
@@ -84,22 +86,36 @@ def _new_pool(processes: int) -> ProcessPoolExecutor:
 
 def start_pool(processes: int) -> None:
     """Start the process's figure pool of `processes` workers, once (more than one process
-    and ``forkserver`` available; else the figures are drawn in the job's own thread)."""
+    and ``forkserver`` available; else the figures are drawn in the job's own thread), in a
+    thread of its own, and return at once: a worker's start waits until the forkserver has
+    imported :data:`PRELOAD` (about 1 s), which would otherwise delay the first job."""
     global _started
     if processes <= 1 or "forkserver" not in multiprocessing.get_all_start_methods():
         return
     with _lock:
         if _started is None:
-            _started = _new_pool(processes)
+            _started = Future()
+            threading.Thread(
+                target=_start, args=(_started, processes), name="figure pool start", daemon=True
+            ).start()
+
+
+def _start(started: Future[ProcessPoolExecutor], processes: int) -> None:
+    """Start the pool of `processes` workers into `started` (or the error that stopped it)."""
+    try:
+        started.set_result(_new_pool(processes))
+    except BaseException as e:
+        started.set_exception(e)
 
 
 def stop_pool() -> None:
-    """Shut the process's figure pool down (its workers and forkserver end)."""
+    """Shut the process's figure pool down (its workers and forkserver end), once it has
+    started."""
     global _started
     with _lock:
-        pool, _started = _started, None
-    if pool is not None:
-        pool.shutdown()
+        started, _started = _started, None
+    if started is not None:
+        started.result().shutdown()
 
 
 @contextmanager
@@ -109,7 +125,7 @@ def figure_pool(processes: int) -> Iterator[Executor | None]:
     with _lock:
         started = _started
     if started is not None:
-        yield started
+        yield started.result()
     elif processes <= 1 or "forkserver" not in multiprocessing.get_all_start_methods():
         yield None
     else:

@@ -314,6 +314,22 @@ def test_changed_freestream_default_reruns_every_case(run_copy):
     assert _reduced_cases(directory) == "18 cases: 18 reduced, 0 unchanged"
 
 
+def test_reduce_in_a_process_of_its_own_writes_the_same_records(run_copy):
+    """Without the profile's force-use-threads (and so under profiles/slurm) the reduce job is
+    a Snakemake process of its own that parses the workflow again; its run: block reads the
+    case entries from that parse's globals (the params hold only their digest) and writes the
+    same records."""
+    directory = run_copy
+    before = (directory / "build/cases.json").read_bytes()
+    result = snakemake(
+        directory, "--workflow-profile", "none", "--until", "reduce", "--forcerun", "reduce"
+    )
+    assert result.returncode == 0, result.stderr[-3000:]
+    log = (directory / "build/logs/reduce.log").read_text()
+    assert "18 cases: 18 reduced, 0 unchanged" in log
+    assert (directory / "build/cases.json").read_bytes() == before
+
+
 def test_same_value_in_other_units_reruns_nothing(run_copy):
     """72 in² is 0.5 ft²: the reduction's params are in SI, so no case is reduced again (and
     nothing else runs: tests/test_config.py)."""

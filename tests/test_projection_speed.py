@@ -71,8 +71,8 @@ def test_solves_equal_the_svd_least_squares(seed, model, t, weighted, held):
     rows = 4
     design = projection._columns(spec, {"alpha": ALPHA, "mach": MACH}, np.array([t]), ALPHA.size)
     design = design[0]
-    truth = rng.normal(size=k) * np.linalg.norm(design, axis=0).max() / np.linalg.norm(
-        design, axis=0
+    truth = (
+        rng.normal(size=k) * np.linalg.norm(design, axis=0).max() / np.linalg.norm(design, axis=0)
     )
     targets = design @ truth + 0.01 * rng.normal(size=(rows, ALPHA.size))
     weights = rng.integers(0, 3, size=(rows, ALPHA.size)).astype(float) if weighted else None

@@ -9,9 +9,10 @@ SIAM, 1996, Sec. 1.1.2), and C's coefficients follow from the triangular system 
 factors (Householder QR; Golub & Van Loan, *Matrix Computations*, 4th ed., 2013, Sec. 5.2).
 So C is factored once per solve (once per data set where the weights differ), y⊥ is formed
 once per data set, and each trial B costs the projection of its one varying column and a
-division: orthogonal transformations throughout, as stable as the SVD they replace (relative
-error ~κ·ε, κ the condition number of the columns: about 1e5 at B = B_MAX, where the columns of
-Eq 6's A and D are nearly parallel).
+division: orthogonal transformations throughout, as stable as the SVD they replace (the
+least-squares bound ε·(κ + κ²·tan θ) of either, κ the condition number of the columns: about 1e5
+at B = B_MAX, where the columns of Eq 6's A and D are nearly parallel; θ the angle between the
+data and the columns' span).
 
 Why not the pseudo-inverse of each n × k design, as before: a bootstrap's 600 data sets × 180
 trial values of B each took an SVD of an n × k matrix, 42 of the fit's 56 s at 1,800 cases.
@@ -82,9 +83,7 @@ def prepare(constant, targets, weights, position, value, kv: int) -> Prepared:
         every = np.broadcast_to(basis, (at.size, n, basis.shape[-1]))
         along = np.einsum("rn,rnc->rc", y, every)
         y = y - np.einsum("rc,rnc->rn", along, every)
-        groups.append(
-            Group(int(j), at, y, basis[0] if weights is None else basis, triangle, along)
-        )
+        groups.append(Group(int(j), at, y, basis[0] if weights is None else basis, triangle, along))
     return Prepared(tuple(groups), kv, kv + len(constant))
 
 
@@ -117,13 +116,12 @@ def solve_rows(varying, prepared: Prepared, weights, value):
     """The least squares of the data sets of `prepared` with `weights` (data sets × cases, or
     None: all 1) on designs of their own per data set and trial: the columns `varying` (data
     sets × trials × kv × cases) then the constant ones; held columns at `value` (per data
-    set). The coefficients (data sets × trials × k, that order), the sums of squares and the
-    weighted residual √w·(y − Xc) (data sets × trials × cases)."""
+    set). The coefficients (data sets × trials × k, that order) and the sums of squares (data
+    sets × trials)."""
     rows, trials, kv, n = varying.shape
     k = prepared.k
     coefficients = np.zeros((rows, trials, k))
     sse = np.empty((rows, trials))
-    residual = np.empty((rows, trials, n)) if len(prepared.groups) > 1 else None
     for group in prepared.groups:
         j, at = group.held, group.rows
         every = at.size == rows  # one group: no copies of its rows
@@ -152,11 +150,7 @@ def solve_rows(varying, prepared: Prepared, weights, value):
         )
         coefficients[at] = part
         sse[at] = np.einsum("rtn,rtn->rt", r, r)
-        if residual is None:
-            residual = r
-        else:
-            residual[at] = r
-    return coefficients, sse, residual
+    return coefficients, sse
 
 
 def _apply(v, basis):

@@ -287,7 +287,7 @@ def _linear(spec, independent, rows: _Rows, t):
     linear parameter's column times its value is moved to the data and its coefficient is 0."""
     varying = _varying(spec, independent, t, rows)
     with np.errstate(invalid="ignore", over="ignore", divide="ignore"):
-        coefficients, cost, _ = gram.solve_rows(varying, rows.prepared, rows.weights, rows.value)
+        coefficients, cost = gram.solve_rows(varying, rows.prepared, rows.weights, rows.value)
     return coefficients[..., np.argsort(rows.order)], cost
 
 

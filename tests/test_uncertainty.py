@@ -430,14 +430,11 @@ def test_valley_intervals_are_exact_profile_ends():
     those of A, C, D with B held (B takes the largest), computed here from Eq 6 typed; B's
     interval is open above (B → ∞), A's above and D's below (they grow without limit along the
     valley), C's closes; at each finite end the brute-force profile (scipy, B ≥ 0 unbounded
-    above) is at the threshold, and it is below the threshold inside. To 3e-5 of the threshold:
+    above) is at the threshold, and it is below the threshold inside. To 1e-5 of the threshold:
     at B = 9999 the columns of A and D differ by β/B ~ 1e-4, so (XᵀX)⁻¹ has a condition near
-    1e10, and the code's ratios come from a forward-difference Jacobian whose columns carry a
-    rounding of ~1e-8 (A·∂f/∂A ≈ 5900 against f ≈ 0.1): the ratios, computed here and in the
-    code in different ways, agree to a few 1e-5 (measured 1.7e-5 with the QR solves of
-    tvcaero.fit.gram, whose A, C, D are within 2e-10 of a 60-digit solution, and 1e-5 or less
-    with the SVD solves before them, within 3e-10), the ends then to about that of their
-    distance from the value."""
+    1e10 and the ratios, computed here and in the code in different ways, agree to about 1e-6
+    (measured 1.3e-6 on NumPy 2.4 and 2.5; with the forward-difference Jacobian the code used
+    before, 4e-5 and 1.2e-4, moving by 4e-5 when A moved by 1e-13 relative)."""
     data = _valley_data()
     fit = fit_coefficient("CM", ALPHA, MACH, data)
     assert fit.at_bound["B"] and fit.values["B"] == B_MAX
@@ -453,7 +450,7 @@ def test_valley_intervals_are_exact_profile_ends():
         for end in fit.interval_95[p]:
             if end is None:
                 continue
-            assert _profile("CM", fit, data, p, end) == pytest.approx(threshold, rel=3e-5), p
+            assert _profile("CM", fit, data, p, end) == pytest.approx(threshold, rel=1e-5), p
             inside = end + 0.01 * (fit.values[p] - end)
             assert _profile("CM", fit, data, p, inside) < threshold, p
 

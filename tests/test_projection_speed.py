@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from tvcaero.aero.models import CANDIDATES, resolve
@@ -59,6 +59,7 @@ def _reference(design, y, w, held, value):
     weighted=st.booleans(),
     held=st.integers(-1, 2),
 )
+@example(seed=3750980, model=("CM", "paper"), t=projection.T_MIN, weighted=False, held=2)
 def test_solves_equal_the_svd_least_squares(seed, model, t, weighted, held):
     """Random data sets on the example's cases at a trial B (down to B = B_MAX, where Eq 6's
     columns are nearly parallel), weighted (some weights 0) or not, with a held column or not:
@@ -89,11 +90,13 @@ def test_solves_equal_the_svd_least_squares(seed, model, t, weighted, held):
         c, s = _reference(design, targets[r], w, held, value[r])
         # the least-squares perturbation bound (Golub & Van Loan, Matrix Computations, 4th ed.,
         # Thm 5.3.1): ε·(κ + κ²·tan θ), κ of the (weighted, column-scaled) free columns and
-        # sin θ = |r|/|y|, times a margin of 100
+        # sin θ = |r|/|y|, times a margin of 100, and at least 1e-11 (a held column moved to
+        # the data leaves a difference of larger numbers: 4.6e-13 was seen with κ near 1)
         x = design[:, free] * np.sqrt(w)[:, None]
         kappa = np.linalg.cond(x / np.linalg.norm(x, axis=0)) if free else 1.0
         sine = np.sqrt(s) / np.linalg.norm(np.sqrt(w) * targets[r])
         bound = 100 * 2.2e-16 * (kappa + kappa**2 * sine / np.sqrt(1 - min(sine, 0.99) ** 2))
+        bound = max(bound, 1e-11)
         assert coefficients[r, 0] == pytest.approx(c, abs=bound * np.abs(c).max())
         assert sse[r, 0] == pytest.approx(s, rel=1e-9, abs=1e-14)
     if weights is None and spec.denominator is not None:

@@ -37,6 +37,7 @@ def test_columns_that_do_not_depend_on_b_come_without_the_trials(name, model):
         else:  # one per trial: must change with B
             assert not np.allclose(a, b), (name, model, j)
     assert (spec.denominator is None) == all(np.ndim(c) <= 1 for c in low)
+    assert sum(np.ndim(c) > 1 for c in low) <= 1  # gram.prepare solves for one varying column
 
 
 def _reference(design, y, w, held, value):
@@ -104,3 +105,25 @@ def test_solves_equal_the_svd_least_squares(seed, model, t, weighted, held):
         shared = gram.shared_sse(projection._varying(spec, independent, grid, prepared),
                                  prepared.prepared, value)  # fmt: skip
         assert shared[:, 0] == pytest.approx(sse[:, 0], rel=1e-8, abs=1e-14)
+
+
+@pytest.mark.parametrize(("name", "model"), BUILT_IN)
+def test_exact_jacobian_equals_central_differences(name, model):
+    """projection.jacobian (the basis, and the complex step for B) against central differences
+    of the model function itself, at B = 2 and at B = 9999 (C_M's valley)."""
+    spec = resolve(name, model)
+    rng = np.random.default_rng(7)
+    for b in (2.0, 9999.0):
+        values = {p: float(rng.normal()) for p in spec.parameters}
+        if spec.denominator is not None:
+            values[spec.denominator] = b
+        exact = projection.jacobian(spec, {"alpha": ALPHA, "mach": MACH}, values)
+        arguments = {"alpha": ALPHA, "mach": MACH}
+        arguments = {k: arguments[k] for k in spec.independent}
+        for j, p in enumerate(spec.parameters):
+            h = 1e-5 * max(abs(values[p]), 1.0)
+            up = spec.function(**arguments, **{**values, p: values[p] + h})
+            down = spec.function(**arguments, **{**values, p: values[p] - h})
+            central = np.broadcast_to((up - down) / (2 * h), ALPHA.shape)
+            scale = np.abs(central).max() + 1e-300
+            np.testing.assert_allclose(exact[:, j], central, rtol=1e-6, atol=1e-7 * scale)

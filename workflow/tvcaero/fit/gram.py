@@ -61,7 +61,10 @@ def prepare(constant, targets, weights, position, value, kv: int) -> Prepared:
     """Factor the columns `constant` (kc × cases) for the data sets `targets` (data sets ×
     cases) with `weights` (data sets × cases, or None: all 1), per data set the column
     `position` (−1: none; counted after the `kv` varying columns) held at `value`: once per
-    solve, whatever the trials."""
+    solve, whatever the trials. At most one column may vary with B (every built-in candidate's
+    α over its denominator)."""
+    if kv > 1:
+        raise ValueError(f"{kv} columns depend on B; the projections here solve for at most one")
     n = targets.shape[1]
     groups = []
     for j in np.unique(position):
@@ -168,18 +171,14 @@ def _expand(along, basis):
 
 
 def _solve_columns(columns, data):
-    """The least-squares coefficients of `data` (… × cases) on `columns` (… × kv × cases): for
-    one column its projection ⟨x, y⟩/⟨x, x⟩ (0 for a zero column); for more, QR."""
-    kv = columns.shape[-2]
-    if kv == 0:
+    """The least-squares coefficients of `data` (… × cases) on `columns` (… × kv × cases, kv at
+    most 1: :func:`prepare`): the projection ⟨x, y⟩/⟨x, x⟩ (0 for a zero column)."""
+    if columns.shape[-2] == 0:
         return np.zeros((*data.shape[:-1], 0))
-    if kv == 1:
-        x = columns[..., 0, :]
-        norm = np.einsum("...n,...n->...", x, x)
-        with np.errstate(invalid="ignore", divide="ignore"):
-            return np.where(norm > 0, np.einsum("...n,...n->...", x, data) / norm, 0.0)[..., None]
-    q, r = np.linalg.qr(columns.swapaxes(-1, -2))
-    return _triangular(r, np.einsum("...nv,...n->...v", q, data))
+    x = columns[..., 0, :]
+    norm = np.einsum("...n,...n->...", x, x)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where(norm > 0, np.einsum("...n,...n->...", x, data) / norm, 0.0)[..., None]
 
 
 def _triangular(triangle, right):

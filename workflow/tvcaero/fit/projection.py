@@ -318,6 +318,29 @@ def _columns(spec, independent, t, n: int) -> np.ndarray:
     return np.stack([np.broadcast_to(c, shape) for c in spec.basis(alpha, mach, b)], axis=-1)
 
 
+def jacobian(spec: ModelSpec, independent: Mapping[str, np.ndarray], values) -> np.ndarray:
+    """The exact Jacobian (cases × parameters) of a built-in candidate at the parameter
+    `values`: its linear parameters' columns are the basis (the model is linear in them), the
+    denominator parameter's is Σ c_j·∂x_j/∂B by the complex step (Squire & Trapp, SIAM Rev.
+    40(1), 1998, 110–112: Im x(B + ih)/h, exact to O(h²), no cancellation)."""
+    names, linear = spec.parameters, spec.linear
+    n = np.broadcast_shapes(*(np.shape(v) for v in independent.values()))[-1]
+    alpha, mach = _arguments(independent, n)
+    b = values[spec.denominator] if spec.denominator is not None else 0.0
+    columns = [np.broadcast_to(c, (n,)) for c in spec.basis(alpha, mach, np.float64(b))]
+    out = np.zeros((n, len(names)))
+    for j, p in enumerate(linear):
+        out[:, names.index(p)] = columns[j]
+    if spec.denominator is not None:
+        step = 1e-30 * max(abs(b), 1.0)
+        shifted = spec.basis(alpha, mach, np.complex128(b + 1j * step))
+        out[:, names.index(spec.denominator)] = sum(
+            values[p] * np.imag(np.broadcast_to(c, (n,))) / step
+            for p, c in zip(linear, shifted, strict=True)
+        )
+    return out
+
+
 def conditional(spec: ModelSpec, independent: Mapping[str, np.ndarray], data, t):
     """The unweighted least squares of `spec`'s linear parameters to `data` with its
     denominator parameter at B = 1/t − 1, at each trial of `t` (1-D): the coefficients (trials

@@ -749,33 +749,14 @@ def _bound_arrays(spec, bounds, rows: int) -> tuple[np.ndarray, np.ndarray]:
 
 def _optimum_jacobian(spec, independent, best, fitted, high) -> np.ndarray:
     """The Jacobian (cases × parameters) at the optimum `best` that the intervals' thresholds
-    read (:func:`variance_ratio`, :func:`_boundary_limits`): for a built-in candidate exact, its
-    linear parameters' columns the basis (the model is linear in them) and the denominator
-    parameter's Σ c_j·∂x_j/∂B by the complex step (Squire & Trapp, SIAM Rev. 40(1), 1998,
-    110–112: Im x(B + ih)/h, no cancellation); else forward differences (:func:`_jacobian`).
+    read (:func:`variance_ratio`, :func:`_boundary_limits`): exact for a built-in candidate
+    (:func:`tvcaero.fit.projection.jacobian`), else forward differences (:func:`_jacobian`).
     The thresholds of C_M's valley (B at B_MAX, a condition near 1e10) took the forward
     differences' rounding (~1e-8 of a column) into their variance ratios at 4e-5–1.2e-4, and
     moved by 4e-5 when A moved by 1e-13 relative."""
-    if not projection.applies(spec):
-        return _jacobian(spec, independent, best[None, :], fitted[None, :], high)[0].T
-    names, linear = spec.parameters, spec.linear
-    n = fitted.shape[-1]
-    alpha = np.asarray(independent.get("alpha", np.zeros(n)), float)
-    mach = np.asarray(independent.get("mach", np.zeros(n)), float)
-    values = dict(zip(names, best, strict=True))
-    b = values[spec.denominator] if spec.denominator is not None else 0.0
-    columns = [np.broadcast_to(c, (n,)) for c in spec.basis(alpha, mach, np.float64(b))]
-    jacobian = np.zeros((n, len(names)))
-    for j, p in enumerate(linear):
-        jacobian[:, names.index(p)] = columns[j]
-    if spec.denominator is not None:
-        step = 1e-30 * max(abs(b), 1.0)
-        shifted = spec.basis(alpha, mach, np.complex128(b + 1j * step))
-        jacobian[:, names.index(spec.denominator)] = sum(
-            values[p] * np.imag(np.broadcast_to(c, (n,))) / step
-            for p, c in zip(linear, shifted, strict=True)
-        )
-    return jacobian
+    if projection.applies(spec):
+        return projection.jacobian(spec, independent, dict(zip(spec.parameters, best, strict=True)))
+    return _jacobian(spec, independent, best[None, :], fitted[None, :], high)[0].T
 
 
 def _jacobian(spec, independent, sets, fitted, high) -> np.ndarray:
